@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.22)
+project(HybridSLAM VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(HSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(HSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(ZLIB REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+# Debian splits OpenCV and ships OpenCVConfig.cmake only with the full libopencv-dev
+# metapackage, so the three split packages are found by hand (SPEC §6).
+find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
+foreach(module core imgproc imgcodecs)
+  find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
+endforeach()
+add_library(hslam_opencv INTERFACE)
+target_include_directories(hslam_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
+target_link_libraries(hslam_opencv INTERFACE
+  ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY})
+
+# yaml-cpp 0.7's exported target name differs between packagings.
+if(TARGET yaml-cpp::yaml-cpp)
+  set(HSLAM_YAML_TARGET yaml-cpp::yaml-cpp)
+else()
+  set(HSLAM_YAML_TARGET yaml-cpp)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(mapping)
+add_subdirectory(evaluation)
+add_subdirectory(apps)
+
+if(HSLAM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+if(HSLAM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

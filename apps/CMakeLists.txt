@@ -1,0 +1,13 @@
+add_library(hslam_apps
+  argument_parser.cpp
+  command_support.cpp
+  info_command.cpp
+  simulate_command.cpp
+  map_command.cpp
+  evaluate_command.cpp
+)
+target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_evaluation)
+
+add_executable(hslam hslam_main.cpp)
+target_link_libraries(hslam PRIVATE hslam_apps)

@@ -1,0 +1,25 @@
+#ifndef HSLAM_APPS_COMMANDS_H_
+#define HSLAM_APPS_COMMANDS_H_
+
+#include "apps/argument_parser.h"
+#include "core/status.h"
+
+namespace hslam::apps {
+
+// Each subcommand parses argv[2..argc) itself and returns the process exit code:
+// 0 success, 2 bad input or usage (one-line reason on stderr), 1 internal failure.
+int RunInfoCommand(int argc, char** argv);
+int RunSimulateCommand(int argc, char** argv);
+int RunMapCommand(int argc, char** argv);
+int RunEvaluateCommand(int argc, char** argv);
+
+// Prints the status' reason on stderr and maps it to an exit code (0, 1 or 2).
+int ExitCodeFor(const Status& status);
+
+// Parses the subcommand's arguments. Returns -1 to go on, or the exit code to return now
+// (0 after printing --help, 2 after a usage error).
+int ParseOrExit(ArgumentParser& parser, int argc, char** argv);
+
+}  // namespace hslam::apps
+
+#endif  // HSLAM_APPS_COMMANDS_H_

@@ -1,0 +1,16 @@
+add_library(hslam_core
+  pose2.cpp
+  sensor_data.cpp
+  line_reader.cpp
+  carmen_reader.cpp
+  carmen_writer.cpp
+  trajectory_io.cpp
+  g2o_io.cpp
+  json_writer.cpp
+  file_io.cpp
+  world.cpp
+  builtin_worlds.cpp
+  simulator.cpp
+)
+target_include_directories(hslam_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hslam_core PUBLIC Eigen3::Eigen hslam_opencv PRIVATE ZLIB::ZLIB BZip2::BZip2)

@@ -1,0 +1,28 @@
+#ifndef HSLAM_CORE_TRAJECTORY_IO_H_
+#define HSLAM_CORE_TRAJECTORY_IO_H_
+
+#include <string>
+#include <vector>
+
+#include "core/pose2.h"
+#include "core/status.h"
+
+namespace hslam {
+
+struct StampedPose {
+  double time_s = 0.0;
+  Pose2 pose;
+};
+using Trajectory = std::vector<StampedPose>;
+
+// TUM trajectory format: one line per pose, "t x y z qx qy qz qw" (z = 0, rotation about
+// z only). Lines starting with '#' are comments. Written atomically.
+Status WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
+std::string FormatTumTrajectory(const Trajectory& trajectory);
+// Reads a TUM file; the yaw is taken from the quaternion (roll/pitch ignored). Errors name
+// file:line. Poses are returned in file order.
+Status ReadTumTrajectory(const std::string& path, Trajectory* trajectory);
+
+}  // namespace hslam
+
+#endif  // HSLAM_CORE_TRAJECTORY_IO_H_

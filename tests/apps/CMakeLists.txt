@@ -1,0 +1,3 @@
+hslam_add_test_suite(apps_tests
+  argument_parser_test.cpp
+)

@@ -1,0 +1,10 @@
+hslam_add_test_suite(core_tests
+  pose2_test.cpp
+  carmen_reader_test.cpp
+  carmen_writer_test.cpp
+  trajectory_io_test.cpp
+  g2o_io_test.cpp
+  shared_logs_test.cpp
+  world_test.cpp
+  simulator_test.cpp
+)

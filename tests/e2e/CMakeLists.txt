@@ -1,0 +1,7 @@
+hslam_add_test_suite(e2e_tests
+  bad_input_test.cpp
+  map_command_test.cpp
+  simulate_command_test.cpp
+  evaluate_command_test.cpp
+)
+add_dependencies(e2e_tests hslam)

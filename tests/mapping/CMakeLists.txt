@@ -1,0 +1,6 @@
+hslam_add_test_suite(mapping_tests
+  occupancy_grid_test.cpp
+  ray_casting_test.cpp
+  map_io_test.cpp
+  map_image_test.cpp
+)

@@ -1,0 +1,83 @@
+#include "tests/testing/test_support.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace hslam::testing {
+
+std::string DataDir() {
+  const char* env = std::getenv("HSLAM_DATA_DIR");
+  if (env != nullptr && *env != '\0') return env;
+  return HSLAM_DEFAULT_DATA_DIR;
+}
+
+bool RunningUnderCi() {
+  const char* ci = std::getenv("CI");
+  return ci != nullptr && std::string(ci) == "true";
+}
+
+::testing::AssertionResult RequireDataFile(const std::string& relative, std::string* path) {
+  *path = DataDir() + "/" + relative;
+  if (std::filesystem::is_regular_file(*path)) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "missing data file " << *path;
+}
+
+TemporaryDirectory::TemporaryDirectory() {
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / "hslam-test-XXXXXX").string();
+  char* made = ::mkdtemp(pattern.data());
+  if (made == nullptr) throw std::runtime_error("mkdtemp failed");
+  path_ = made;
+}
+
+TemporaryDirectory::~TemporaryDirectory() {
+  std::error_code ignored;
+  std::filesystem::remove_all(path_, ignored);
+}
+
+void WriteTextFile(const std::string& path, const std::string& content) {
+  std::ofstream out(path, std::ios::binary);
+  out << content;
+}
+
+std::string ReadTextFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string HslamBinary() { return HSLAM_BINARY_PATH; }
+
+int RunHslam(const std::string& arguments, std::string* out, std::string* err) {
+  TemporaryDirectory capture;
+  const std::string out_path = capture.File("stdout");
+  const std::string err_path = capture.File("stderr");
+  const std::string command =
+      HslamBinary() + " " + arguments + " >" + out_path + " 2>" + err_path + " </dev/null";
+  const int raw = std::system(command.c_str());
+  if (out != nullptr) *out = ReadTextFile(out_path);
+  if (err != nullptr) *err = ReadTextFile(err_path);
+  if (raw == -1) return -1;
+  if (WIFSIGNALED(raw)) return 128 + WTERMSIG(raw);
+  return WEXITSTATUS(raw);
+}
+
+::testing::AssertionResult PoseNear(const Pose2& actual, const Pose2& expected, double xy_tol_m,
+                                    double yaw_tol_rad) {
+  const double dxy = std::hypot(actual.x - expected.x, actual.y - expected.y);
+  const double dyaw = std::abs(WrapAngle(actual.yaw - expected.yaw));
+  if (dxy <= xy_tol_m && dyaw <= yaw_tol_rad) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "pose " << actual << " vs expected " << expected
+                                       << ": |dxy| = " << dxy << " m (tol " << xy_tol_m
+                                       << "), |dyaw| = " << dyaw << " rad (tol " << yaw_tol_rad
+                                       << ")";
+}
+
+}  // namespace hslam::testing

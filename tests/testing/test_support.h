@@ -1,0 +1,54 @@
+#ifndef HSLAM_TESTS_TESTING_TEST_SUPPORT_H_
+#define HSLAM_TESTS_TESTING_TEST_SUPPORT_H_
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/pose2.h"
+
+namespace hslam::testing {
+
+// The shared data folder: $HSLAM_DATA_DIR, else ../shared/data beside the repository.
+std::string DataDir();
+// Path of a file under DataDir(); when it is missing the test is skipped, except under
+// CI (CI=true), where it fails: a data test never skips silently in CI.
+// Use as: std::string path; ASSERT_TRUE(RequireDataFile("radish/intel.clf.bz2", &path));
+::testing::AssertionResult RequireDataFile(const std::string& relative, std::string* path);
+#define HSLAM_REQUIRE_DATA(relative, path_var)                                 \
+  std::string path_var;                                                        \
+  if (!::hslam::testing::RequireDataFile(relative, &path_var)) {               \
+    if (::hslam::testing::RunningUnderCi()) FAIL() << "missing data " << relative; \
+    GTEST_SKIP() << "missing data " << relative;                               \
+  }
+bool RunningUnderCi();
+
+// A fresh empty folder for one test, removed when the object dies.
+class TemporaryDirectory {
+ public:
+  TemporaryDirectory();
+  ~TemporaryDirectory();
+  TemporaryDirectory(const TemporaryDirectory&) = delete;
+  TemporaryDirectory& operator=(const TemporaryDirectory&) = delete;
+  const std::string& path() const { return path_; }
+  std::string File(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+// Writes `content` to `path` (test fixtures).
+void WriteTextFile(const std::string& path, const std::string& content);
+std::string ReadTextFile(const std::string& path);
+
+// The built hslam binary, and a way to run it: returns the exit code, fills stdout/stderr.
+std::string HslamBinary();
+int RunHslam(const std::string& arguments, std::string* out = nullptr, std::string* err = nullptr);
+
+// Pose comparison that prints both poses on failure.
+::testing::AssertionResult PoseNear(const Pose2& actual, const Pose2& expected, double xy_tol_m,
+                                    double yaw_tol_rad);
+
+}  // namespace hslam::testing
+
+#endif  // HSLAM_TESTS_TESTING_TEST_SUPPORT_H_
