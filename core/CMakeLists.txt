@@ -8,6 +8,7 @@ add_library(hslam_core
   g2o_io.cpp
   json_writer.cpp
   file_io.cpp
+  odometry_interpolation.cpp
   world.cpp
   builtin_worlds.cpp
   simulator.cpp

@@ -1,0 +1,28 @@
+#ifndef HSLAM_CORE_CARMEN_READER_H_
+#define HSLAM_CORE_CARMEN_READER_H_
+
+#include <string>
+
+#include "core/sensor_data.h"
+#include "core/status.h"
+
+namespace hslam {
+
+struct CarmenReaderOptions {
+  // Fail on the first bad line instead of skipping it with a counted warning.
+  bool strict = false;
+  // How many skipped-line warnings are kept verbatim in SensorLog::warnings.
+  int max_kept_warnings = 20;
+};
+
+// Reads a CARMEN log (plain, .gz or .bz2) into one time-ordered SensorLog.
+// Messages: FLASER, RLASER, ROBOTLASER1/2 (with the laser offset from the robot pose),
+// RAWLASER1..4, ODOM, PARAM and the IMU line of docs (IMU gyro_z accel_x accel_y t host t,
+// or CARMEN's 13-value IMU message). When the log has no ODOM lines, odometry is taken
+// from the poses carried by the laser messages. Errors name file:line; a file with no
+// readable message at all is an error.
+Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log);
+
+}  // namespace hslam
+
+#endif  // HSLAM_CORE_CARMEN_READER_H_
