@@ -1,1 +1,307 @@
-// placeholder
+// CARMEN log reader. Message layouts follow the CARMEN logger's own header comments:
+//   ODOM x y theta tv rv accel ts host logger_ts
+//   FLASER|RLASER n r1..rn x y theta odom_x odom_y odom_theta ts host logger_ts
+//   ROBOTLASER1|2 type start_angle fov resolution max_range accuracy remission_mode
+//       n r1..rn m e1..em laser_x laser_y laser_theta robot_x robot_y robot_theta
+//       tv rv forward_safety side_safety turn_axis ts host logger_ts
+//   RAWLASER1..4 type start_angle fov resolution max_range accuracy remission_mode
+//       n r1..rn m e1..em ts host logger_ts
+//   IMU gyro_z accel_x accel_y ts host logger_ts              (HybridSLAM's planar IMU)
+//   IMU ax ay az q0 q1 q2 q3 mx my mz gx gy gz ts host logger_ts   (CARMEN's IMU)
+//   PARAM name value [ts host logger_ts]
+#include "core/carmen_reader.h"
+
+#include <algorithm>
+#include <limits>
+#include <memory>
+#include <set>
+
+#include "core/line_reader.h"
+#include "core/text_parsing.h"
+
+namespace hslam {
+namespace {
+
+constexpr int kMaxBeams = 100000;
+const std::set<std::string_view> kIgnoredMessages = {
+    "SYNC", "TRUEPOS", "NMEA-GGA", "NMEA-RMC", "SONAR", "BUMPER", "SCANMARK", "POSITIONLASER",
+    "VECTORMOVE", "ROBOTVELOCITY", "GPSNMEA", "BASEVELOCITY", "FOLLOWTRAJECTORY"};
+
+// FLASER carries no angles: a 180-degree sweep starting at -90 degrees. 181 (or 361)
+// beams include both ends; 180 (or 360) beams stop one step short of +90 degrees.
+void SetLegacyLaserGeometry(int beams, LaserScan* scan) {
+  scan->angle_min_rad = -M_PI / 2.0;
+  scan->angle_increment_rad = (beams % 2 == 1) ? M_PI / (beams - 1) : M_PI / beams;
+}
+
+float ToRange(double value) {
+  if (!std::isfinite(value) || value <= 0.0) return std::numeric_limits<float>::quiet_NaN();
+  return static_cast<float>(value);
+}
+
+class LineParser {
+ public:
+  LineParser(const Tokens& tokens, SensorLog* log) : tokens_(tokens), log_(log) {}
+
+  // Parses one message; on failure returns false with the reason in *why.
+  bool Parse(std::string* why) {
+    const std::string_view type = tokens_[0];
+    if (type == "ODOM") return ParseOdometry(why);
+    if (type == "FLASER") return ParseLegacyLaser(0, why);
+    if (type == "RLASER") return ParseLegacyLaser(1, why);
+    if (type == "ROBOTLASER1") return ParseRobotLaser(0, why);
+    if (type == "ROBOTLASER2") return ParseRobotLaser(1, why);
+    if (type.size() == 9 && type.substr(0, 8) == "RAWLASER" && type[8] >= '1' && type[8] <= '4')
+      return ParseRawLaser(type[8] - '1', why);
+    if (type == "IMU") return ParseImu(why);
+    if (type == "PARAM") return ParseParam(why);
+    *why = "unknown message type '" + std::string(type) + "'";
+    return false;
+  }
+
+ private:
+  bool Fail(std::string* why, const std::string& reason) {
+    *why = reason;
+    return false;
+  }
+
+  bool Number(size_t i, double* value, std::string* why) {
+    if (i >= tokens_.size()) return Fail(why, "line ends early (truncated?)");
+    if (!ParseFiniteDouble(tokens_[i], value))
+      return Fail(why, "not a finite number: '" + std::string(tokens_[i]) + "'");
+    return true;
+  }
+
+  bool Numbers(size_t first, int count, double* values, std::string* why) {
+    for (int k = 0; k < count; ++k)
+      if (!Number(first + k, &values[k], why)) return false;
+    return true;
+  }
+
+  // The trailing "ts host logger_ts" (logger_ts optional) must end the line exactly.
+  bool Timestamp(size_t i, double* time_s, std::string* why) {
+    const size_t remaining = tokens_.size() > i ? tokens_.size() - i : 0;
+    if (remaining < 2 || remaining > 3)
+      return Fail(why, "expected 'timestamp host logger_timestamp' at value " +
+                           std::to_string(i) + ", the line has " +
+                           std::to_string(tokens_.size()) + " values");
+    return Number(i, time_s, why);
+  }
+
+  bool BeamCount(size_t i, int* beams, std::string* why) {
+    if (i >= tokens_.size()) return Fail(why, "line ends early (truncated?)");
+    if (!ParseInt(tokens_[i], beams) || *beams <= 0 || *beams > kMaxBeams)
+      return Fail(why, "bad beam count '" + std::string(tokens_[i]) + "' (1.." +
+                           std::to_string(kMaxBeams) + ")");
+    return true;
+  }
+
+  bool Ranges(size_t first, int beams, LaserScan* scan, std::string* why) {
+    if (first + beams > tokens_.size())
+      return Fail(why, "beam count " + std::to_string(beams) + " disagrees with the line's " +
+                           std::to_string(tokens_.size() - first) + " remaining values");
+    scan->ranges_m.resize(beams);
+    for (int k = 0; k < beams; ++k) {
+      double value = 0.0;
+      if (!ParseDouble(tokens_[first + k], &value))
+        return Fail(why, "range " + std::to_string(k) + " is not a number: '" +
+                             std::string(tokens_[first + k]) + "'");
+      scan->ranges_m[k] = ToRange(value);
+    }
+    return true;
+  }
+
+  bool ParseOdometry(std::string* why) {
+    double v[6];
+    OdometryReading reading;
+    if (!Numbers(1, 6, v, why) || !Timestamp(7, &reading.time_s, why)) return false;
+    reading.pose = Pose2(v[0], v[1], v[2]);
+    reading.tv_mps = v[3];
+    reading.rv_radps = v[4];
+    log_->odometry.push_back(reading);
+    return true;
+  }
+
+  bool ParseLegacyLaser(int sensor_id, std::string* why) {
+    int beams = 0;
+    if (!BeamCount(1, &beams, why)) return false;
+    LaserScan scan;
+    scan.sensor_id = sensor_id;
+    SetLegacyLaserGeometry(beams, &scan);
+    if (sensor_id == 1) scan.T_robot_laser = Pose2(0.0, 0.0, M_PI);
+    double pose[6];
+    if (!Ranges(2, beams, &scan, why) || !Numbers(2 + beams, 6, pose, why) ||
+        !Timestamp(8 + beams, &scan.time_s, why))
+      return false;
+    scan.odom_pose = Pose2(pose[3], pose[4], pose[5]);
+    scan.range_max_m = 0.0;  // resolved after reading (PARAM or the largest reading)
+    log_->scans.push_back(std::move(scan));
+    return true;
+  }
+
+  // The shared header of ROBOTLASER and RAWLASER; returns the index after the remissions.
+  bool ParseLaserConfigAndRanges(int sensor_id, LaserScan* scan, size_t* next, std::string* why) {
+    double config[6];  // type start_angle fov resolution max_range accuracy
+    if (!Numbers(1, 6, config, why)) return false;
+    int beams = 0;
+    if (!BeamCount(8, &beams, why) || !Ranges(9, beams, scan, why)) return false;
+    if (!(config[3] > 0.0) || !(config[4] > 0.0))
+      return Fail(why, "angular resolution and maximum range must be positive");
+    scan->sensor_id = sensor_id;
+    scan->angle_min_rad = config[1];
+    scan->angle_increment_rad = config[3];
+    scan->range_max_m = config[4];
+    int remissions = 0;
+    const size_t remission_count_at = 9 + static_cast<size_t>(beams);
+    if (remission_count_at >= tokens_.size() || !ParseInt(tokens_[remission_count_at], &remissions) ||
+        remissions < 0 || remissions > kMaxBeams)
+      return Fail(why, "bad remission count");
+    *next = remission_count_at + 1 + remissions;
+    if (*next > tokens_.size()) return Fail(why, "line ends early (truncated?)");
+    return true;
+  }
+
+  bool ParseRobotLaser(int sensor_id, std::string* why) {
+    LaserScan scan;
+    size_t i = 0;
+    if (!ParseLaserConfigAndRanges(sensor_id, &scan, &i, why)) return false;
+    double v[11];  // laser pose, robot pose, tv rv forward_safety side_safety turn_axis
+    if (!Numbers(i, 11, v, why) || !Timestamp(i + 11, &scan.time_s, why)) return false;
+    const Pose2 laser(v[0], v[1], v[2]);
+    const Pose2 robot(v[3], v[4], v[5]);
+    scan.T_robot_laser = Between(robot, laser);
+    scan.odom_pose = robot;
+    log_->scans.push_back(std::move(scan));
+    return true;
+  }
+
+  bool ParseRawLaser(int sensor_id, std::string* why) {
+    LaserScan scan;
+    size_t i = 0;
+    if (!ParseLaserConfigAndRanges(sensor_id, &scan, &i, why)) return false;
+    if (!Timestamp(i, &scan.time_s, why)) return false;
+    log_->scans.push_back(std::move(scan));
+    return true;
+  }
+
+  bool ParseImu(std::string* why) {
+    ImuReading reading;
+    const size_t n = tokens_.size();
+    if (n >= 6 && n <= 7) {  // IMU gyro_z accel_x accel_y ts host [logger_ts]
+      double v[3];
+      if (!Numbers(1, 3, v, why) || !Timestamp(4, &reading.time_s, why)) return false;
+      reading.gyro_z_radps = v[0];
+      reading.accel_x_mps2 = v[1];
+      reading.accel_y_mps2 = v[2];
+    } else if (n >= 16 && n <= 17) {  // CARMEN: accel xyz, quaternion, magnetometer, gyro xyz
+      double v[13];
+      if (!Numbers(1, 13, v, why) || !Timestamp(14, &reading.time_s, why)) return false;
+      reading.accel_x_mps2 = v[0];
+      reading.accel_y_mps2 = v[1];
+      reading.gyro_z_radps = v[12];
+    } else {
+      return Fail(why, "IMU line with " + std::to_string(n) +
+                           " values (expected 'IMU gyro_z accel_x accel_y ts host logger_ts')");
+    }
+    log_->imu.push_back(reading);
+    return true;
+  }
+
+  bool ParseParam(std::string* why) {
+    if (tokens_.size() < 3) return Fail(why, "PARAM needs a name and a value");
+    log_->params[std::string(tokens_[1])] = std::string(tokens_[2]);
+    return true;
+  }
+
+  const Tokens& tokens_;
+  SensorLog* log_;
+};
+
+double ParamOr(const SensorLog& log, const std::string& name, double fallback) {
+  const auto it = log.params.find(name);
+  double value = 0.0;
+  if (it == log.params.end() || !ParseFiniteDouble(it->second, &value)) return fallback;
+  return value;
+}
+
+// FLASER/RLASER carry neither the laser mounting nor the maximum range: take them from
+// PARAM lines, or else the largest reading of that laser (the sensor's max-range code,
+// e.g. 81.83 m in intel, 50 m in aces).
+void ResolveLegacyLaserParameters(SensorLog* log) {
+  const double front_offset = ParamOr(*log, "robot_frontlaser_offset", 0.0);
+  const double rear_offset = ParamOr(*log, "robot_rearlaser_offset", 0.0);
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    const char* max_param = sensor == 0 ? "robot_front_laser_max" : "robot_rear_laser_max";
+    double range_max = ParamOr(*log, max_param, 0.0);
+    if (range_max <= 0.0) {
+      for (const LaserScan& scan : log->scans)
+        if (scan.sensor_id == sensor && scan.range_max_m == 0.0)
+          for (const float r : scan.ranges_m)
+            if (std::isfinite(r)) range_max = std::max(range_max, static_cast<double>(r));
+    }
+    for (LaserScan& scan : log->scans) {
+      if (scan.sensor_id != sensor || scan.range_max_m != 0.0) continue;
+      scan.range_max_m = std::max(range_max, 0.1);
+      scan.T_robot_laser = sensor == 0 ? Pose2(front_offset, 0.0, 0.0)
+                                       : Pose2(rear_offset, 0.0, M_PI);
+    }
+  }
+}
+
+}  // namespace
+
+Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log) {
+  *log = SensorLog();
+  std::unique_ptr<LineReader> reader;
+  Status status = LineReader::Open(path, &reader);
+  if (!status.ok()) return status;
+
+  std::string_view line;
+  Tokens tokens;
+  tokens.reserve(512);
+  std::string why;
+  int lines = 0;
+  while (reader->Next(&line)) {
+    ++lines;
+    Tokenize(line, &tokens);
+    if (tokens.empty() || tokens[0][0] == '#') continue;
+    const std::string_view type = tokens[0];
+    if (kIgnoredMessages.count(type) > 0) {
+      ++log->message_counts[std::string(type)];
+      continue;
+    }
+    LineParser parser(tokens, log);
+    if (parser.Parse(&why)) {
+      ++log->message_counts[std::string(type)];
+      continue;
+    }
+    const std::string message = path + ":" + std::to_string(reader->line_number()) + ": " + why;
+    if (options.strict) return Status::InvalidInput(message);
+    ++log->skipped_lines;
+    if (static_cast<int>(log->warnings.size()) < options.max_kept_warnings)
+      log->warnings.push_back(message + " (line skipped)");
+  }
+  if (!reader->status().ok()) return reader->status();
+  if (lines == 0) return Status::InvalidInput(path + ": empty file");
+  if (log->scans.empty() && log->odometry.empty() && log->imu.empty()) {
+    std::string reason = path + ": no CARMEN messages read";
+    if (!log->warnings.empty()) reason += "; first problem: " + log->warnings.front();
+    return Status::InvalidInput(reason);
+  }
+
+  ResolveLegacyLaserParameters(log);
+  const auto by_time = [](const auto& a, const auto& b) { return a.time_s < b.time_s; };
+  std::stable_sort(log->scans.begin(), log->scans.end(), by_time);
+  std::stable_sort(log->odometry.begin(), log->odometry.end(), by_time);
+  std::stable_sort(log->imu.begin(), log->imu.end(), by_time);
+  if (log->odometry.empty()) {
+    for (const LaserScan& scan : log->scans)
+      if (scan.sensor_id == 0 && scan.odom_pose)
+        log->odometry.push_back({scan.time_s, *scan.odom_pose, 0.0, 0.0});
+    log->odometry_from_scans = !log->odometry.empty();
+  }
+  log->BuildEventStream();
+  return Status::Ok();
+}
+
+}  // namespace hslam

@@ -1,1 +1,29 @@
-// placeholder
+#include "core/odometry_interpolation.h"
+
+#include <algorithm>
+
+namespace hslam {
+
+Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s) {
+  const auto after = std::lower_bound(
+      odometry.begin(), odometry.end(), time_s,
+      [](const OdometryReading& reading, double t) { return reading.time_s < t; });
+  if (after == odometry.begin()) return odometry.front().pose;
+  if (after == odometry.end()) return odometry.back().pose;
+  const OdometryReading& before = *(after - 1);
+  const double span = after->time_s - before.time_s;
+  if (span <= 0.0) return after->pose;
+  return Interpolate(before.pose, after->pose, (time_s - before.time_s) / span);
+}
+
+Trajectory OdometryAtScans(const SensorLog& log, int sensor_id) {
+  Trajectory trajectory;
+  if (log.odometry.empty()) return trajectory;
+  trajectory.reserve(log.scans.size());
+  for (const LaserScan& scan : log.scans)
+    if (scan.sensor_id == sensor_id)
+      trajectory.push_back({scan.time_s, OdometryAt(log.odometry, scan.time_s)});
+  return trajectory;
+}
+
+}  // namespace hslam

@@ -29,11 +29,13 @@ struct LaserScan {
   int size() const { return static_cast<int>(ranges_m.size()); }
   double Bearing(int i) const { return angle_min_rad + i * angle_increment_rad; }
   double FieldOfView() const { return angle_increment_rad * (ranges_m.empty() ? 0 : size() - 1); }
-  // A beam that hit something within the sensor's range.
+  // A beam that hit something within the sensor's range. Readings within 0.1 mm of
+  // range_max_m are max-range returns (the max is often stored in float precision).
   bool IsHit(int i) const {
     const float r = ranges_m[i];
-    return std::isfinite(r) && r > range_min_m && r < range_max_m;
+    return std::isfinite(r) && r > range_min_m && r < range_max_m - kMaxRangeTolerance_m;
   }
+  static constexpr double kMaxRangeTolerance_m = 1e-4;
 };
 
 // A wheel-odometry pose (integrated by the robot) with its velocities.

@@ -1,1 +1,233 @@
+#include "core/carmen_reader.h"
+
+#include <bzlib.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
+
+#include "tests/testing/test_support.h"
+
+namespace hslam {
+namespace {
+
+using testing::TemporaryDirectory;
+using testing::WriteTextFile;
+
+std::string Flaser(int beams, const std::string& range, double time_s,
+                   const std::string& pose = "1.0 2.0 0.5 1.0 2.0 0.5") {
+  std::string line = "FLASER " + std::to_string(beams);
+  for (int i = 0; i < beams; ++i) line += " " + range;
+  return line + " " + pose + " " + std::to_string(time_s) + " host 0.0\n";
+}
+
+std::string Odom(double x, double time_s) {
+  return "ODOM " + std::to_string(x) + " 0 0 0.1 0 0 " + std::to_string(time_s) + " host 0\n";
+}
+
+SensorLog ReadOk(const std::string& path, CarmenReaderOptions options = {}) {
+  SensorLog log;
+  const Status status = ReadCarmenLog(path, options, &log);
+  EXPECT_TRUE(status.ok()) << status.message();
+  return log;
+}
+
+TEST(CarmenReaderTest, ReadsFlaserOdomAndParamsInTimeOrder) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"), "# header\nPARAM robot_frontlaser_offset 0.1 host 0\n" +
+                                       Odom(0.0, 10.0) + Flaser(181, "2.5", 10.05) +
+                                       Odom(0.1, 10.1) + Flaser(181, "2.5", 10.15));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.scans.size(), 2u);
+  ASSERT_EQ(log.odometry.size(), 2u);
+  EXPECT_FALSE(log.odometry_from_scans);
+  const LaserScan& scan = log.scans[0];
+  EXPECT_EQ(scan.size(), 181);
+  EXPECT_NEAR(scan.angle_min_rad, -M_PI / 2, 1e-12);
+  EXPECT_NEAR(scan.Bearing(180), M_PI / 2, 1e-12);  // 181 beams cover both ends
+  EXPECT_NEAR(scan.T_robot_laser.x, 0.1, 1e-12);
+  ASSERT_TRUE(scan.odom_pose.has_value());
+  EXPECT_NEAR(scan.odom_pose->yaw, 0.5, 1e-12);
+  EXPECT_NEAR(scan.time_s, 10.05, 1e-9);
+  ASSERT_EQ(log.events.size(), 4u);
+  EXPECT_EQ(log.events[0].kind, SensorLog::Kind::kOdometry);
+  EXPECT_EQ(log.events[1].kind, SensorLog::Kind::kLaser);
+  EXPECT_EQ(log.message_counts.at("FLASER"), 2);
+  EXPECT_EQ(log.message_counts.at("PARAM"), 1);
+}
+
+TEST(CarmenReaderTest, LegacyBeamSpacingFor180Beams) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"), Flaser(180, "3.0", 1.0));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  EXPECT_NEAR(log.scans[0].angle_increment_rad, M_PI / 180.0, 1e-12);
+  EXPECT_NEAR(log.scans[0].Bearing(179), M_PI / 2 - M_PI / 180.0, 1e-12);
+}
+
+TEST(CarmenReaderTest, OdometryTakenFromLaserWhenNoOdomLines) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"), Flaser(180, "3.0", 1.0, "0 0 0 5 6 0.3") +
+                                       Flaser(180, "3.0", 1.2, "0 0 0 5.5 6 0.3"));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.odometry.size(), 2u);
+  EXPECT_TRUE(log.odometry_from_scans);
+  EXPECT_NEAR(log.odometry[1].pose.x, 5.5, 1e-12);
+  EXPECT_NEAR(log.odometry[1].time_s, 1.2, 1e-9);
+}
+
+TEST(CarmenReaderTest, RobotLaserCarriesAnglesRangeAndOffset) {
+  TemporaryDirectory dir;
+  // 5 beams from -60 deg in 30 deg steps, max 5.6 m; laser 0.2 m ahead of the robot at yaw 90.
+  const std::string line =
+      "ROBOTLASER1 0 -1.0471975512 2.0943951024 0.5235987756 5.6 0.01 0 5 1 2 3 4 5.6 0 "
+      "0.0 1.2 1.5707963268 0.0 1.0 1.5707963268 0 0 0 0 0 7.5 host 7.5\n";
+  WriteTextFile(dir.File("a.clf"), line);
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.scans.size(), 1u);
+  const LaserScan& scan = log.scans[0];
+  EXPECT_EQ(scan.size(), 5);
+  EXPECT_NEAR(scan.angle_min_rad, -M_PI / 3, 1e-9);
+  EXPECT_NEAR(scan.angle_increment_rad, M_PI / 6, 1e-9);
+  EXPECT_NEAR(scan.range_max_m, 5.6, 1e-12);
+  EXPECT_FALSE(scan.IsHit(4));  // at max range
+  EXPECT_TRUE(scan.IsHit(0));
+  EXPECT_TRUE(testing::PoseNear(scan.T_robot_laser, Pose2(0.2, 0.0, 0.0), 1e-9, 1e-9));
+  EXPECT_TRUE(log.odometry_from_scans);
+}
+
+TEST(CarmenReaderTest, RawLaserAndBothImuForms) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"),
+                "RAWLASER2 0 -1.5707963 3.1415926 1.5707963 30 0.01 0 3 1 2 3 0 4.0 host 4.0\n"
+                "IMU 0.25 0.1 -0.2 4.01 host 4.01\n"
+                "IMU 0.1 0.2 9.8 1 0 0 0 0.3 0.2 0.1 0.01 0.02 0.5 4.02 host 4.02\n");
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.scans.size(), 1u);
+  EXPECT_EQ(log.scans[0].sensor_id, 1);
+  ASSERT_EQ(log.imu.size(), 2u);
+  EXPECT_DOUBLE_EQ(log.imu[0].gyro_z_radps, 0.25);
+  EXPECT_DOUBLE_EQ(log.imu[0].accel_y_mps2, -0.2);
+  EXPECT_DOUBLE_EQ(log.imu[1].gyro_z_radps, 0.5);
+  EXPECT_DOUBLE_EQ(log.imu[1].accel_x_mps2, 0.1);
+}
+
+TEST(CarmenReaderTest, InvalidRangesBecomeInvalidBeams) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"),
+                "FLASER 5 1.0 nan -2.0 0 inf 0 0 0 0 0 0 1.0 host 1.0\n" + Flaser(5, "3.0", 2.0));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.scans.size(), 2u);
+  const LaserScan& scan = log.scans[0];
+  EXPECT_TRUE(scan.IsHit(0));
+  for (int i = 1; i < 5; ++i) {
+    EXPECT_FALSE(scan.IsHit(i)) << i;
+    EXPECT_TRUE(std::isnan(scan.ranges_m[i])) << i;
+  }
+}
+
+TEST(CarmenReaderTest, BadLinesAreCountedWarningsWithFileAndLine) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("bad.clf"),
+                Flaser(10, "1.0", 1.0) +          // line 1: fine
+                "FLASER 10 1 2 3\n" +            // line 2: truncated
+                "ODOM 1 2 abc 0 0 0 3 h 3\n" +   // line 3: non-numeric
+                "FLASER 12 1 1 1 0 0 0 0 0 0 1 h 1\n" +  // line 4: beam count disagrees
+                "WEIRDMSG 1 2 3\n" +             // line 5: unknown type
+                "SYNC tag\n" +                   // line 6: known, ignored
+                "FLASER -3 0 0 0 0 0 0 1 h 1\n" +  // line 7: bad count
+                Odom(0.0, 2.0));                 // line 8: fine
+  SensorLog log = ReadOk(dir.File("bad.clf"));
+  EXPECT_EQ(log.scans.size(), 1u);
+  EXPECT_EQ(log.odometry.size(), 1u);
+  EXPECT_EQ(log.skipped_lines, 5);
+  ASSERT_EQ(log.warnings.size(), 5u);
+  EXPECT_NE(log.warnings[0].find("bad.clf:2:"), std::string::npos) << log.warnings[0];
+  EXPECT_NE(log.warnings[1].find("bad.clf:3:"), std::string::npos) << log.warnings[1];
+  EXPECT_NE(log.warnings[1].find("abc"), std::string::npos) << log.warnings[1];
+  EXPECT_NE(log.warnings[2].find("bad.clf:4:"), std::string::npos) << log.warnings[2];
+  EXPECT_NE(log.warnings[3].find("unknown message type 'WEIRDMSG'"), std::string::npos);
+  EXPECT_NE(log.warnings[4].find("bad beam count"), std::string::npos);
+
+  CarmenReaderOptions strict;
+  strict.strict = true;
+  const Status status = ReadCarmenLog(dir.File("bad.clf"), strict, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_EQ(status.code(), Status::Code::kInvalidInput);
+  EXPECT_NE(status.message().find("bad.clf:2:"), std::string::npos) << status.message();
+}
+
+TEST(CarmenReaderTest, HugeBeamCountIsRejectedNotAllocated) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"), "FLASER 1000000000 1 2 3\n" + Flaser(3, "1.0", 1.0));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  EXPECT_EQ(log.skipped_lines, 1);
+}
+
+TEST(CarmenReaderTest, FileLevelErrors) {
+  TemporaryDirectory dir;
+  SensorLog log;
+  Status status = ReadCarmenLog(dir.File("missing.clf"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("no such file"), std::string::npos);
+
+  status = ReadCarmenLog(dir.path(), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("is a directory"), std::string::npos);
+
+  WriteTextFile(dir.File("empty.clf"), "");
+  status = ReadCarmenLog(dir.File("empty.clf"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("empty file"), std::string::npos);
+
+  WriteTextFile(dir.File("junk.clf"), "hello world\nthis is not a log\n");
+  status = ReadCarmenLog(dir.File("junk.clf"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("no CARMEN messages"), std::string::npos);
+}
+
+std::string SampleLog() {
+  std::string text;
+  for (int i = 0; i < 200; ++i) text += Odom(0.01 * i, i * 0.1) + Flaser(181, "4.25", i * 0.1 + 0.05);
+  return text;
+}
+
+TEST(CarmenReaderTest, ReadsGzipAndBzip2ByContent) {
+  TemporaryDirectory dir;
+  const std::string text = SampleLog();
+  gzFile gz = gzopen(dir.File("log.gz").c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  ASSERT_EQ(gzwrite(gz, text.data(), text.size()), static_cast<int>(text.size()));
+  gzclose(gz);
+
+  std::string compressed(text.size() + 1024, '\0');
+  unsigned int compressed_size = compressed.size();
+  ASSERT_EQ(BZ2_bzBuffToBuffCompress(compressed.data(), &compressed_size,
+                                     const_cast<char*>(text.data()), text.size(), 9, 0, 0),
+            BZ_OK);
+  compressed.resize(compressed_size);
+  // Two concatenated streams, as pbzip2 writes: both must be read.
+  testing::WriteTextFile(dir.File("log.bz2"), compressed + compressed);
+
+  const SensorLog from_gz = ReadOk(dir.File("log.gz"));
+  const SensorLog from_bz2 = ReadOk(dir.File("log.bz2"));
+  EXPECT_EQ(from_gz.scans.size(), 200u);
+  EXPECT_EQ(from_bz2.scans.size(), 400u);
+  EXPECT_FLOAT_EQ(from_bz2.scans[399].ranges_m[180], 4.25f);
+
+  // A corrupt bzip2 file (payload bytes flipped) is an error with the file name.
+  std::string corrupt = compressed;
+  for (size_t i = 40; i < corrupt.size() && i < 400; i += 7) corrupt[i] ^= 0x5a;
+  testing::WriteTextFile(dir.File("corrupt.bz2"), corrupt);
+  SensorLog log;
+  Status status = ReadCarmenLog(dir.File("corrupt.bz2"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("corrupt.bz2"), std::string::npos) << status.message();
+  EXPECT_NE(status.message().find("bzip2"), std::string::npos) << status.message();
+
+  // A truncated one too.
+  testing::WriteTextFile(dir.File("short.bz2"), compressed.substr(0, compressed.size() / 2));
+  status = ReadCarmenLog(dir.File("short.bz2"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("bzip2"), std::string::npos) << status.message();
+}
+
+}  // namespace
+}  // namespace hslam

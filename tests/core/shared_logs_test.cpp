@@ -1,1 +1,48 @@
+// Reads the three shared benchmark logs and pins their message counts (radish README).
 #include <gtest/gtest.h>
+
+#include "core/carmen_reader.h"
+#include "tests/testing/test_support.h"
+
+namespace hslam {
+namespace {
+
+struct Expected {
+  const char* file;
+  size_t scans;
+  size_t odometry;
+  int beams;
+};
+
+class SharedLogsTest : public ::testing::TestWithParam<Expected> {};
+
+TEST_P(SharedLogsTest, ReadsExactCounts) {
+  const Expected& expected = GetParam();
+  HSLAM_REQUIRE_DATA(std::string("radish/") + expected.file, path);
+  SensorLog log;
+  const Status status = ReadCarmenLog(path, {}, &log);
+  ASSERT_TRUE(status.ok()) << status.message();
+  EXPECT_EQ(log.scans.size(), expected.scans);
+  EXPECT_EQ(log.odometry.size(), expected.odometry);
+  EXPECT_FALSE(log.odometry_from_scans);
+  EXPECT_EQ(log.skipped_lines, 0);
+  EXPECT_EQ(log.scans.front().size(), expected.beams);
+  for (size_t i = 1; i < log.events.size(); ++i)
+    ASSERT_LE(log.events[i - 1].time_s, log.events[i].time_s);
+}
+
+INSTANTIATE_TEST_SUITE_P(Radish, SharedLogsTest,
+                         ::testing::Values(Expected{"intel.clf.bz2", 13631, 26915, 180},
+                                           Expected{"aces.clf.bz2", 7374, 7375, 180},
+                                           Expected{"fr079.clf.bz2", 4934, 8951, 360}));
+
+TEST(SharedLogsTest, Fr079LaserSitsBehindTheOdometryOrigin) {
+  HSLAM_REQUIRE_DATA("radish/fr079.clf.bz2", path);
+  SensorLog log;
+  ASSERT_TRUE(ReadCarmenLog(path, {}, &log).ok());
+  EXPECT_NEAR(log.scans[0].T_robot_laser.x, -0.04, 1e-9);
+  EXPECT_NEAR(log.scans[0].range_max_m, 80.99, 1e-9);
+}
+
+}  // namespace
+}  // namespace hslam
