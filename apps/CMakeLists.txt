@@ -4,6 +4,7 @@ add_library(hslam_apps
   info_command.cpp
   simulate_command.cpp
   map_command.cpp
+  run_outputs.cpp
   evaluate_command.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,7 +1,97 @@
+#include <cstdio>
+#include <iostream>
+
 #include "apps/commands.h"
+#include "apps/run_outputs.h"
+#include "core/carmen_reader.h"
+#include "core/odometry_interpolation.h"
+#include "core/resource_usage.h"
+#include "mapping/trajectory_map_builder.h"
 
 namespace hslam::apps {
+namespace {
 
-int RunMapCommand(int, char**) { return 1; }
+constexpr const char* kSummary =
+    "Builds a trajectory (one pose per laser scan) and an occupancy grid map from a CARMEN\n"
+    "log. Writes DIR/trajectory.tum, DIR/map.pgm + DIR/map.yaml (map_server), DIR/map.png\n"
+    "(the trajectory on the map) and DIR/report.json.\n"
+    "Methods: odometry (raw wheel odometry). psm, frontend and hybrid are being built and\n"
+    "are refused until they land.";
+
+}  // namespace
+
+int RunMapCommand(int argc, char** argv) {
+  ArgumentParser parser("map", kSummary);
+  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
+  parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
+  parser.AddOption("--method", "NAME", "odometry (psm, frontend, hybrid: not yet available)",
+                   "odometry");
+  parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
+  parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
+  parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
+  parser.AddFlag("--quiet", "print nothing but errors");
+  if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
+
+  const Stopwatch wall;
+  const std::string method = parser.Get("--method");
+  if (method != "odometry") {
+    if (method == "psm" || method == "frontend" || method == "hybrid")
+      return ExitCodeFor(Status::InvalidInput("hslam map: --method " + method +
+                                              " is not available in this version yet"));
+    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --method '" + method +
+                                            "' (odometry, psm, frontend, hybrid)"));
+  }
+  mapping::OccupancyGridOptions grid_options;
+  int seed = 1;
+  if (Status s = parser.GetDouble("--resolution", &grid_options.resolution_m); !s.ok())
+    return ExitCodeFor(s);
+  if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return ExitCodeFor(s);
+  if (std::string why; !grid_options.IsValid(&why))
+    return ExitCodeFor(Status::InvalidInput("hslam map: " + why));
+
+  CarmenReaderOptions reader_options;
+  reader_options.strict = parser.Has("--strict");
+  SensorLog log;
+  const std::string log_path = parser.Positional(0);
+  if (Status s = ReadCarmenLog(log_path, reader_options, &log); !s.ok()) return ExitCodeFor(s);
+  const bool quiet = parser.Has("--quiet");
+  if (log.skipped_lines > 0 && !quiet) {
+    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << log_path << "\n";
+  }
+  const std::vector<const LaserScan*> scans = log.ScansOf(0);
+  if (scans.empty())
+    return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
+  const Trajectory trajectory = OdometryAtScans(log);
+  if (trajectory.empty())
+    return ExitCodeFor(Status::InvalidInput(
+        log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
+
+  std::vector<double> insert_ms;
+  const mapping::OccupancyGrid grid =
+      mapping::BuildMapFromTrajectory(scans, trajectory, grid_options, &insert_ms);
+
+  RunReport report;
+  report.log_path = log_path;
+  report.method = method;
+  report.motion = "odometry";
+  report.seed = static_cast<unsigned long long>(seed);
+  report.scans_read = static_cast<int>(scans.size());
+  report.scans_processed = static_cast<int>(scans.size());
+  report.skipped_lines = log.skipped_lines;
+  report.log_duration_s = log.Duration();
+  report.per_scan = Summarize(insert_ms);
+  report.wall_time_s = wall.ElapsedSeconds();
+  const std::string out = parser.Get("--out");
+  if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
+  if (!quiet) {
+    std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",
+                log_path.c_str(), report.scans_processed, report.log_duration_s, method.c_str(),
+                wall.ElapsedSeconds(), report.per_scan.mean_ms);
+    std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json}\n",
+                out.c_str());
+  }
+  return 0;
+}
 
 }  // namespace hslam::apps

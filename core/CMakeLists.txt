@@ -9,6 +9,7 @@ add_library(hslam_core
   json_writer.cpp
   file_io.cpp
   odometry_interpolation.cpp
+  resource_usage.cpp
   world.cpp
   builtin_worlds.cpp
   simulator.cpp

@@ -18,11 +18,12 @@ Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s) {
 
 Trajectory OdometryAtScans(const SensorLog& log, int sensor_id) {
   Trajectory trajectory;
-  if (log.odometry.empty()) return trajectory;
+  if (log.odometry.empty()) return trajectory;  // odom poses of scans are in odometry too
   trajectory.reserve(log.scans.size());
   for (const LaserScan& scan : log.scans)
     if (scan.sensor_id == sensor_id)
-      trajectory.push_back({scan.time_s, OdometryAt(log.odometry, scan.time_s)});
+      trajectory.push_back(
+          {scan.time_s, scan.odom_pose ? *scan.odom_pose : OdometryAt(log.odometry, scan.time_s)});
   return trajectory;
 }
 

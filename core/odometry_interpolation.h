@@ -14,7 +14,11 @@ namespace hslam {
 Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s);
 
 // One odometry pose per scan of `sensor_id`, at the scan's timestamp: the raw-odometry
-// trajectory (`hslam map --method odometry`). Empty when the log has no odometry.
+// trajectory (`hslam map --method odometry`). A scan that carries the robot's odometry
+// pose (FLASER, ROBOTLASER1) keeps it: that is the pose the robot had when it logged the
+// scan, and the published raw-odometry scores of the radish logs are computed from it
+// (interpolating ODOM instead moves aces' rotational error from 2.33 to 2.22 degrees).
+// Other scans get ODOM interpolated at their time. Empty when the log has no odometry.
 Trajectory OdometryAtScans(const SensorLog& log, int sensor_id = 0);
 
 }  // namespace hslam

@@ -1,1 +1,125 @@
+// `hslam map` end to end: the outputs of SPEC §3 exist, are readable and agree with the log.
 #include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/trajectory_io.h"
+#include "mapping/map_io.h"
+#include "tests/testing/test_support.h"
+
+namespace hslam {
+namespace {
+
+using testing::RunHslam;
+using testing::TemporaryDirectory;
+
+// A robot driving along x through a 10 m x 4 m box, scanning its walls.
+std::string CorridorLog(int scans) {
+  std::string text;
+  for (int i = 0; i < scans; ++i) {
+    const double x = 1.0 + 0.05 * i;
+    const std::string t = std::to_string(10.0 + 0.1 * i);
+    const std::string pose = std::to_string(x) + " 2 0";
+    text += "ODOM " + pose + " 0.5 0 0 " + t + " h " + t + "\n";
+    text += "FLASER 181";
+    for (int b = 0; b <= 180; ++b) {
+      const double a = -M_PI / 2 + b * M_PI / 180;
+      // Walls at y = 0 and y = 4 (2 m either side), far wall at x = 10.
+      double r = 50.0;
+      if (std::sin(a) > 1e-6) r = std::min(r, 2.0 / std::sin(a));
+      if (std::sin(a) < -1e-6) r = std::min(r, -2.0 / std::sin(a));
+      if (std::cos(a) > 1e-6) r = std::min(r, (10.0 - x) / std::cos(a));
+      text += " " + std::to_string(r);
+    }
+    text += " " + pose + " " + pose + " " + t + " h " + t + "\n";
+  }
+  return text;
+}
+
+TEST(MapCommandTest, OdometryMethodWritesAllOutputs) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("log.clf"), CorridorLog(60));
+  std::string out, err;
+  ASSERT_EQ(RunHslam("map " + dir.File("log.clf") + " --method odometry --out " +
+                         dir.File("run"),
+                     &out, &err),
+            0)
+      << err;
+  for (const char* name : {"trajectory.tum", "map.pgm", "map.yaml", "map.png", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir.File("run/") + name)) << name;
+
+  Trajectory trajectory;
+  ASSERT_TRUE(ReadTumTrajectory(dir.File("run/trajectory.tum"), &trajectory).ok());
+  ASSERT_EQ(trajectory.size(), 60u);  // one pose per scan, at its timestamp
+  EXPECT_NEAR(trajectory[0].time_s, 10.0, 1e-6);
+  EXPECT_NEAR(trajectory[59].pose.x, 1.0 + 0.05 * 59, 1e-6);
+
+  mapping::MapImage map;
+  ASSERT_TRUE(mapping::ReadMapFiles(dir.File("run/map.yaml"), &map).ok());
+  EXPECT_DOUBLE_EQ(map.resolution_m, 0.05);
+  // The wall at y = 0 under the robot's path is occupied (0), the corridor middle free.
+  const auto pixel = [&](double x, double y) {
+    const int col = static_cast<int>((x - map.origin.x) / map.resolution_m);
+    const int row = map.image.rows - 1 - static_cast<int>((y - map.origin.y) / map.resolution_m);
+    return static_cast<int>(map.image.at<unsigned char>(row, col));
+  };
+  EXPECT_EQ(pixel(3.0, 0.02), 0);
+  EXPECT_EQ(pixel(3.0, 3.98), 0);
+  EXPECT_EQ(pixel(3.0, 1.0), 254);
+
+  const std::string report = testing::ReadTextFile(dir.File("run/report.json"));
+  for (const char* key : {"\"scans_read\": 60", "\"scans_processed\": 60", "\"wall_time_s\"",
+                          "\"ms_per_scan\"", "\"peak_memory_mib\"", "\"loop_closures\"",
+                          "\"resamplings\"", "\"method\": \"odometry\""})
+    EXPECT_NE(report.find(key), std::string::npos) << key << "\n" << report;
+}
+
+TEST(MapCommandTest, UnavailableOrUnknownMethodIsAUsageError) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("log.clf"), CorridorLog(3));
+  std::string err;
+  EXPECT_EQ(RunHslam("map " + dir.File("log.clf") + " --method magic --out " + dir.File("o"),
+                     nullptr, &err),
+            2);
+  EXPECT_NE(err.find("unknown --method 'magic'"), std::string::npos) << err;
+}
+
+TEST(MapCommandTest, LogWithoutOdometryIsRefusedByTheOdometryMethod) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(
+      dir.File("log.clf"),
+      "RAWLASER1 0 -1.5707963 3.1415926 0.0174533 30 0.01 0 3 1 2 3 0 4.0 host 4.0\n");
+  std::string err;
+  EXPECT_EQ(RunHslam("map " + dir.File("log.clf") + " --out " + dir.File("o"), nullptr, &err), 2);
+  EXPECT_NE(err.find("no odometry"), std::string::npos) << err;
+}
+
+TEST(MapCommandTest, IntelOdometryReproducesThePublishedRelationError) {
+  HSLAM_REQUIRE_DATA("radish/intel.clf.bz2", log_path);
+  HSLAM_REQUIRE_DATA("radish/intel.relations", relations_path);
+  TemporaryDirectory dir;
+  std::string out, err;
+  ASSERT_EQ(RunHslam("map " + log_path + " --method odometry --quiet --out " + dir.File("o"),
+                     &out, &err),
+            0)
+      << err;
+  ASSERT_EQ(RunHslam("evaluate --trajectory " + dir.File("o/trajectory.tum") + " --relations " +
+                         relations_path,
+                     &out, &err),
+            0)
+      << err;
+  // Published raw-odometry score: 7.37 m / 39.2 deg (within 1 %).
+  const size_t all = out.find("all:");
+  ASSERT_NE(all, std::string::npos) << out;
+  double trans = 0, trans_std = 0, rot = 0;
+  ASSERT_EQ(std::sscanf(out.c_str() + all, "all: trans %lf ± %lf m rot %lf", &trans, &trans_std,
+                        &rot),
+            3)
+      << out;
+  EXPECT_NEAR(trans, 7.37, 0.0737);
+  EXPECT_NEAR(rot, 39.2, 0.392);
+}
+
+}  // namespace
+}  // namespace hslam

@@ -1,0 +1,43 @@
+#ifndef HSLAM_APPS_RUN_OUTPUTS_H_
+#define HSLAM_APPS_RUN_OUTPUTS_H_
+
+#include <string>
+#include <vector>
+
+#include "core/resource_usage.h"
+#include "core/sensor_data.h"
+#include "core/status.h"
+#include "core/trajectory_io.h"
+#include "mapping/occupancy_grid.h"
+
+namespace hslam::apps {
+
+// What a mapping run reports in report.json (SPEC §3), whatever the method.
+struct RunReport {
+  std::string log_path;
+  std::string method;
+  std::string motion;
+  unsigned long long seed = 0;
+  int scans_read = 0;
+  int scans_processed = 0;
+  int skipped_lines = 0;
+  double log_duration_s = 0.0;
+  double wall_time_s = 0.0;
+  TimingSummary per_scan;  // the method's time per processed scan
+  int particles = 0;
+  int keyframes = 0;
+  int loop_closures_accepted = 0;
+  int loop_closures_rejected = 0;
+  int resamplings = 0;
+  bool partial = false;
+};
+
+// Writes DIR/trajectory.tum, DIR/map.pgm + map.yaml, DIR/map.png (the trajectory drawn on
+// the map) and DIR/report.json, each atomically. `report` gets the wall time and peak
+// memory at the moment of writing.
+Status WriteRunOutputs(const std::string& dir, const Trajectory& trajectory,
+                       const mapping::OccupancyGrid& grid, const RunReport& report);
+
+}  // namespace hslam::apps
+
+#endif  // HSLAM_APPS_RUN_OUTPUTS_H_

@@ -1,0 +1,21 @@
+#ifndef HSLAM_MAPPING_TRAJECTORY_MAP_BUILDER_H_
+#define HSLAM_MAPPING_TRAJECTORY_MAP_BUILDER_H_
+
+#include <vector>
+
+#include "core/sensor_data.h"
+#include "core/trajectory_io.h"
+#include "mapping/occupancy_grid.h"
+
+namespace hslam::mapping {
+
+// Builds a grid by inserting every scan at its robot pose: scans[i] at poses[i].pose (the
+// two must have equal sizes). Used for the odometry and laser-odometry methods and for
+// rebuilding a map from corrected poses. Fills `insert_ms` with the time per scan if given.
+OccupancyGrid BuildMapFromTrajectory(const std::vector<const LaserScan*>& scans,
+                                     const Trajectory& poses, const OccupancyGridOptions& options,
+                                     std::vector<double>* insert_ms = nullptr);
+
+}  // namespace hslam::mapping
+
+#endif  // HSLAM_MAPPING_TRAJECTORY_MAP_BUILDER_H_
