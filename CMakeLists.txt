@@ -42,6 +42,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(mapping)
+add_subdirectory(frontend)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
 

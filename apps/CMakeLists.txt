@@ -8,7 +8,7 @@ add_library(hslam_apps
   evaluate_command.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_evaluation)
+target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_evaluation)
 
 add_executable(hslam hslam_main.cpp)
 target_link_libraries(hslam PRIVATE hslam_apps)

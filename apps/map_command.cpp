@@ -6,6 +6,7 @@
 #include "core/carmen_reader.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
+#include "frontend/laser_odometry.h"
 #include "mapping/trajectory_map_builder.h"
 
 namespace hslam::apps {
@@ -15,8 +16,9 @@ constexpr const char* kSummary =
     "Builds a trajectory (one pose per laser scan) and an occupancy grid map from a CARMEN\n"
     "log. Writes DIR/trajectory.tum, DIR/map.pgm + DIR/map.yaml (map_server), DIR/map.png\n"
     "(the trajectory on the map) and DIR/report.json.\n"
-    "Methods: odometry (raw wheel odometry). psm, frontend and hybrid are being built and\n"
-    "are refused until they land.";
+    "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
+    "seeded by wheel odometry, or by a constant-velocity guess with --motion laser).\n"
+    "frontend and hybrid are being built and are refused until they land.";
 
 }  // namespace
 
@@ -24,7 +26,10 @@ int RunMapCommand(int argc, char** argv) {
   ArgumentParser parser("map", kSummary);
   parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
-  parser.AddOption("--method", "NAME", "odometry (psm, frontend, hybrid: not yet available)",
+  parser.AddOption("--method", "NAME", "odometry or psm (frontend, hybrid: not yet available)",
+                   "odometry");
+  parser.AddOption("--motion", "MODEL",
+                   "odometry (seed matching with wheel odometry) or laser (ignore odometry)",
                    "odometry");
   parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
   parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
@@ -34,13 +39,20 @@ int RunMapCommand(int argc, char** argv) {
 
   const Stopwatch wall;
   const std::string method = parser.Get("--method");
-  if (method != "odometry") {
-    if (method == "psm" || method == "frontend" || method == "hybrid")
+  if (method != "odometry" && method != "psm") {
+    if (method == "frontend" || method == "hybrid")
       return ExitCodeFor(Status::InvalidInput("hslam map: --method " + method +
                                               " is not available in this version yet"));
     return ExitCodeFor(Status::InvalidInput("hslam map: unknown --method '" + method +
                                             "' (odometry, psm, frontend, hybrid)"));
   }
+  const std::string motion = parser.Get("--motion");
+  if (motion != "odometry" && motion != "laser")
+    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --motion '" + motion +
+                                            "' (odometry, laser)"));
+  if (method == "odometry" && motion != "odometry")
+    return ExitCodeFor(
+        Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));
   mapping::OccupancyGridOptions grid_options;
   int seed = 1;
   if (Status s = parser.GetDouble("--resolution", &grid_options.resolution_m); !s.ok())
@@ -62,11 +74,23 @@ int RunMapCommand(int argc, char** argv) {
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
   if (scans.empty())
     return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
-  const Trajectory trajectory = OdometryAtScans(log);
-  if (trajectory.empty())
-    return ExitCodeFor(Status::InvalidInput(
-        log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
-
+  std::vector<double> method_ms;
+  frontend::LaserOdometryStats psm_stats;
+  Trajectory trajectory;
+  if (method == "odometry") {
+    trajectory = OdometryAtScans(log);
+    if (trajectory.empty())
+      return ExitCodeFor(Status::InvalidInput(
+          log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
+  } else {
+    const bool use_odometry = motion == "odometry";
+    if (use_odometry && log.odometry.empty())
+      return ExitCodeFor(Status::InvalidInput(
+          log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
+    frontend::LaserOdometryOptions options;
+    options.use_odometry = use_odometry;
+    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms);
+  }
   std::vector<double> insert_ms;
   const mapping::OccupancyGrid grid =
       mapping::BuildMapFromTrajectory(scans, trajectory, grid_options, &insert_ms);
@@ -74,13 +98,20 @@ int RunMapCommand(int argc, char** argv) {
   RunReport report;
   report.log_path = log_path;
   report.method = method;
-  report.motion = "odometry";
+  report.motion = motion;
   report.seed = static_cast<unsigned long long>(seed);
   report.scans_read = static_cast<int>(scans.size());
   report.scans_processed = static_cast<int>(scans.size());
   report.skipped_lines = log.skipped_lines;
   report.log_duration_s = log.Duration();
-  report.per_scan = Summarize(insert_ms);
+  report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
+  if (method == "psm") {
+    report.method_counters = {{"matched", psm_stats.matched},
+                              {"failed", psm_stats.failed},
+                              {"gated", psm_stats.gated},
+                              {"corridor_scans", psm_stats.corridor_scans},
+                              {"reference_updates", psm_stats.reference_updates}};
+  }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");
   if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);

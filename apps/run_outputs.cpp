@@ -37,6 +37,9 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.Key("rejected").Value(report.loop_closures_rejected);
   json.EndObject();
   json.Key("resamplings").Value(report.resamplings);
+  json.Key("method_counters").BeginObject();
+  for (const auto& [name, value] : report.method_counters) json.Key(name).Value(value);
+  json.EndObject();
   json.Key("map").BeginObject();
   json.Key("width_px").Value(map.image.cols);
   json.Key("height_px").Value(map.image.rows);

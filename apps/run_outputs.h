@@ -30,6 +30,8 @@ struct RunReport {
   int loop_closures_rejected = 0;
   int resamplings = 0;
   bool partial = false;
+  // Method-specific counters (e.g. psm: matched, failed, corridor scans), in order.
+  std::vector<std::pair<std::string, double>> method_counters;
 };
 
 // Writes DIR/trajectory.tum, DIR/map.pgm + map.yaml, DIR/map.png (the trajectory drawn on

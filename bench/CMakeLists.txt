@@ -1,1 +1,7 @@
-# Benchmarks are added per component.
+# Benchmarks are added per component (Google Benchmark; binaries land in build/bin).
+
+add_executable(mapping_benchmark mapping_benchmark.cpp)
+target_link_libraries(mapping_benchmark PRIVATE hslam_mapping benchmark::benchmark)
+
+add_executable(psm_benchmark psm_benchmark.cpp)
+target_link_libraries(psm_benchmark PRIVATE hslam_frontend benchmark::benchmark)

@@ -1,1 +1,376 @@
-// placeholder
+#include "mapping/occupancy_grid.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <iterator>
+
+#include "mapping/ray_casting.h"
+
+namespace hslam::mapping {
+namespace {
+
+using Value = OccupancyGrid::Value;
+
+// Cells flagged during one InsertScan carry this bit; valid values stay below it.
+constexpr Value kUpdateMarker = 0x8000;
+constexpr int kGrowMarginTiles = 4;
+constexpr double kMaxCellCoordinate = double{1 << 30};
+// A laser farther than this from the world origin is treated as a diverged pose.
+constexpr double kMaxWorldCoordinateM = 1e7;
+
+// TileOf relies on >> flooring negative numbers (guaranteed from C++20, GCC/Clang do it).
+static_assert((-1 >> 1) == -1, "arithmetic right shift required");
+
+// Fixed-point log-odds; clamped first so that a huge weight cannot overflow an int.
+int ToUnits(double log_odds) {
+  const double limit = 4.0 * OccupancyGrid::kMaxAbsLogOdds;
+  return static_cast<int>(
+      std::lround(std::clamp(log_odds, -limit, limit) * OccupancyGrid::kUnitsPerLogOdds));
+}
+
+double Logit(double p) { return std::log(p / (1.0 - p)); }
+
+// p(v) for every value, so Probability() costs one load instead of an exp.
+const std::array<float, 1 << 15>& ProbabilityTable() {
+  static const std::array<float, 1 << 15> table = [] {
+    std::array<float, 1 << 15> t{};
+    for (int v = 0; v < (1 << 15); ++v) {
+      const auto value = static_cast<Value>(v);
+      const double l =
+          OccupancyGrid::IsKnownValue(value) ? OccupancyGrid::ValueToLogOdds(value) : 0.0;
+      t[v] = static_cast<float>(1.0 / (1.0 + std::exp(-l)));
+    }
+    return t;
+  }();
+  return table;
+}
+
+// Largest known value whose probability is <= p (kKnownBit, below every known value, when
+// there is none).
+Value FreeThresholdValue(double p) {
+  const double units =
+      std::floor(Logit(std::clamp(p, 1e-9, 1.0 - 1e-9)) * OccupancyGrid::kUnitsPerLogOdds);
+  const double field =
+      std::clamp(OccupancyGrid::kZeroUnits + units, 0.0, double{2 * OccupancyGrid::kZeroUnits - 1});
+  return static_cast<Value>(OccupancyGrid::kKnownBit + static_cast<int>(field));
+}
+
+}  // namespace
+
+bool OccupancyGridOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (!(resolution_m >= 1e-4 && resolution_m <= 10.0))
+    return fail("resolution_m must be in [1e-4, 10] m");
+  const double limit = OccupancyGrid::kMaxAbsLogOdds;
+  if (!(min_log_odds < 0.0 && min_log_odds >= -limit))
+    return fail("min_log_odds must be in [-" + std::to_string(limit) + ", 0)");
+  if (!(max_log_odds > 0.0 && max_log_odds <= limit))
+    return fail("max_log_odds must be in (0, " + std::to_string(limit) + "]");
+  if (!(hit_log_odds > 0.0 && hit_log_odds <= max_log_odds - min_log_odds))
+    return fail("hit_log_odds must be > 0 and at most max_log_odds - min_log_odds");
+  if (!(miss_log_odds < 0.0 && miss_log_odds >= min_log_odds - max_log_odds))
+    return fail("miss_log_odds must be < 0 and at least min_log_odds - max_log_odds");
+  if (!(max_range_m > 0.0 && max_range_m <= 1000.0))
+    return fail("max_range_m must be in (0, 1000] m");
+  if (!(no_return_clear_m >= 0.0)) return fail("no_return_clear_m must be >= 0");
+  return true;
+}
+
+OccupancyGrid::OccupancyGrid(const OccupancyGridOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    std::fprintf(stderr, "OccupancyGrid: invalid options: %s\n", why.c_str());
+    std::abort();
+  }
+  min_field_ = ToUnits(options_.min_log_odds) + kZeroUnits;
+  max_field_ = ToUnits(options_.max_log_odds) + kZeroUnits;
+}
+
+OccupancyGrid::Tile::Tile() { std::fill(std::begin(cells), std::end(cells), kUnknownValue); }
+
+OccupancyGrid OccupancyGrid::Clone() const {
+  OccupancyGrid clone(options_);
+  clone.tiles_ = tiles_;  // copies pointers only: the tiles are shared
+  clone.tile_min_x_ = tile_min_x_;
+  clone.tile_min_y_ = tile_min_y_;
+  clone.tiles_width_ = tiles_width_;
+  clone.tiles_height_ = tiles_height_;
+  clone.known_bounds_ = known_bounds_;
+  return clone;
+}
+
+CellIndex OccupancyGrid::WorldToCell(double x_m, double y_m) const {
+  const auto to_cell = [this](double v) {
+    const double c = std::floor(v / options_.resolution_m);
+    if (!(c > -kMaxCellCoordinate)) return -static_cast<int>(kMaxCellCoordinate);  // and NaN
+    if (c > kMaxCellCoordinate) return static_cast<int>(kMaxCellCoordinate);
+    return static_cast<int>(c);
+  };
+  return {to_cell(x_m), to_cell(y_m)};
+}
+
+Eigen::Vector2d OccupancyGrid::CellCenter(const CellIndex& cell) const {
+  return {(cell.x + 0.5) * options_.resolution_m, (cell.y + 0.5) * options_.resolution_m};
+}
+
+const OccupancyGrid::Tile* OccupancyGrid::FindTile(int tile_x, int tile_y) const {
+  const unsigned i = static_cast<unsigned>(tile_x - tile_min_x_);
+  const unsigned j = static_cast<unsigned>(tile_y - tile_min_y_);
+  if (i >= static_cast<unsigned>(tiles_width_) || j >= static_cast<unsigned>(tiles_height_))
+    return nullptr;
+  return tiles_[static_cast<std::size_t>(j) * tiles_width_ + i].get();
+}
+
+const Value* OccupancyGrid::TileData(int tile_x, int tile_y) const {
+  const Tile* tile = FindTile(tile_x, tile_y);
+  return tile == nullptr ? nullptr : tile->cells;
+}
+
+Value OccupancyGrid::ValueAt(const CellIndex& cell) const {
+  const Tile* tile = FindTile(TileOf(cell.x), TileOf(cell.y));
+  if (tile == nullptr) return kUnknownValue;
+  return tile->cells[OffsetInTile(cell.y) * kTileSize + OffsetInTile(cell.x)];
+}
+
+float OccupancyGrid::Probability(const CellIndex& cell) const {
+  return ProbabilityTable()[ValueAt(cell)];
+}
+
+Value OccupancyGrid::ProbabilityThresholdValue(double p) {
+  const double units = std::ceil(Logit(std::clamp(p, 1e-9, 1.0 - 1e-9)) * kUnitsPerLogOdds);
+  const double field = std::clamp(kZeroUnits + units, 1.0, double{2 * kZeroUnits - 1});
+  return static_cast<Value>(kKnownBit + static_cast<int>(field));
+}
+
+int OccupancyGrid::tile_count() const {
+  return static_cast<int>(std::count_if(
+      tiles_.begin(), tiles_.end(), [](const std::shared_ptr<Tile>& t) { return t != nullptr; }));
+}
+
+bool OccupancyGrid::GrowToInclude(int tile_x, int tile_y) {
+  int min_x = tile_x - kGrowMarginTiles, max_x = tile_x + kGrowMarginTiles;
+  int min_y = tile_y - kGrowMarginTiles, max_y = tile_y + kGrowMarginTiles;
+  if (tiles_width_ > 0) {
+    // Keep the old extent; extend (with the margin) only the sides that must grow.
+    const int old_max_x = tile_min_x_ + tiles_width_ - 1;
+    const int old_max_y = tile_min_y_ + tiles_height_ - 1;
+    min_x = tile_x < tile_min_x_ ? min_x : tile_min_x_;
+    max_x = tile_x > old_max_x ? max_x : old_max_x;
+    min_y = tile_y < tile_min_y_ ? min_y : tile_min_y_;
+    max_y = tile_y > old_max_y ? max_y : old_max_y;
+  }
+  const std::int64_t width = std::int64_t{max_x} - min_x + 1;
+  const std::int64_t height = std::int64_t{max_y} - min_y + 1;
+  if (width * height > kMaxTileSlots) return false;
+  std::vector<std::shared_ptr<Tile>> grown(static_cast<std::size_t>(width * height));
+  for (int j = 0; j < tiles_height_; ++j) {
+    for (int i = 0; i < tiles_width_; ++i) {
+      const std::size_t to = static_cast<std::size_t>(tile_min_y_ + j - min_y) * width +
+                             static_cast<std::size_t>(tile_min_x_ + i - min_x);
+      grown[to] = std::move(tiles_[static_cast<std::size_t>(j) * tiles_width_ + i]);
+    }
+  }
+  tiles_ = std::move(grown);
+  tile_min_x_ = min_x;
+  tile_min_y_ = min_y;
+  tiles_width_ = static_cast<int>(width);
+  tiles_height_ = static_cast<int>(height);
+  return true;
+}
+
+OccupancyGrid::Tile* OccupancyGrid::MutableTile(int tile_x, int tile_y) {
+  unsigned i = static_cast<unsigned>(tile_x - tile_min_x_);
+  unsigned j = static_cast<unsigned>(tile_y - tile_min_y_);
+  if (i >= static_cast<unsigned>(tiles_width_) || j >= static_cast<unsigned>(tiles_height_)) {
+    if (!GrowToInclude(tile_x, tile_y)) return nullptr;
+    i = static_cast<unsigned>(tile_x - tile_min_x_);
+    j = static_cast<unsigned>(tile_y - tile_min_y_);
+  }
+  std::shared_ptr<Tile>& slot = tiles_[static_cast<std::size_t>(j) * tiles_width_ + i];
+  if (slot == nullptr) {
+    slot = std::make_shared<Tile>();
+  } else if (slot.use_count() > 1) {
+    slot = std::make_shared<Tile>(*slot);  // copy-on-write
+  } else {
+    // Sole owner: pairs with the release in the other owner's reference drop, so its
+    // last reads of the tile happen before our writes.
+    std::atomic_thread_fence(std::memory_order_acquire);
+  }
+  return slot.get();
+}
+
+void OccupancyGrid::ExtendKnownBounds(const CellIndex& cell) {
+  if (!known_bounds_) {
+    known_bounds_ = CellBox{cell, cell};
+    return;
+  }
+  CellBox& box = *known_bounds_;
+  box.min.x = std::min(box.min.x, cell.x);
+  box.min.y = std::min(box.min.y, cell.y);
+  box.max.x = std::max(box.max.x, cell.x);
+  box.max.y = std::max(box.max.y, cell.y);
+}
+
+bool OccupancyGrid::Update(const CellIndex& cell, double delta_log_odds) {
+  if (!std::isfinite(delta_log_odds)) return false;
+  Tile* tile = MutableTile(TileOf(cell.x), TileOf(cell.y));
+  if (tile == nullptr) return false;
+  Value& value = tile->cells[OffsetInTile(cell.y) * kTileSize + OffsetInTile(cell.x)];
+  const int field = (value & (kKnownBit - 1)) + ToUnits(delta_log_odds);
+  value = static_cast<Value>(std::clamp(field, min_field_, max_field_) | kKnownBit);
+  ExtendKnownBounds(cell);
+  return true;
+}
+
+OccupancyGrid::Tile* OccupancyGrid::MutableTileOrDiscard(int tile_x, int tile_y) {
+  Tile* tile = MutableTile(tile_x, tile_y);
+  if (tile != nullptr) return tile;
+  if (discard_tile_ == nullptr) discard_tile_ = std::make_unique<Tile>();
+  return discard_tile_.get();
+}
+
+void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot, double weight) {
+  if (!(weight > 0.0) || !std::isfinite(weight)) return;
+  const Pose2 T_world_laser = T_world_robot * scan.T_robot_laser;
+  if (!(std::abs(T_world_laser.x) < kMaxWorldCoordinateM) ||
+      !(std::abs(T_world_laser.y) < kMaxWorldCoordinateM) || !std::isfinite(T_world_laser.yaw))
+    return;
+  // Scaled once per scan, so the weight costs nothing per cell.
+  const int hit_units = ToUnits(options_.hit_log_odds * weight);
+  const int miss_units = ToUnits(options_.miss_log_odds * weight);
+  const double hit_limit_m = std::min(scan.range_max_m, options_.max_range_m);
+  const double clear_m =
+      std::min({options_.no_return_clear_m, scan.range_max_m, options_.max_range_m});
+  const CellIndex origin = WorldToCell(T_world_laser.x, T_world_laser.y);
+
+  // Pass 1: end cells. Beam directions come from rotating a unit vector by the increment
+  // (angle addition) instead of a sin/cos per beam; the drift over 1081 beams is ~1e-13 rad.
+  const double first = T_world_laser.yaw + scan.angle_min_rad;
+  double dir_x = std::cos(first), dir_y = std::sin(first);
+  const double step_cos = std::cos(scan.angle_increment_rad);
+  const double step_sin = std::sin(scan.angle_increment_rad);
+  ray_ends_.clear();
+  for (int i = 0; i < scan.size(); ++i) {
+    const double r = scan.ranges_m[i];
+    const bool valid = std::isfinite(r) && r > scan.range_min_m;
+    const bool hit = valid && r < hit_limit_m;
+    const double length_m = hit ? r : clear_m;
+    if (valid && length_m > 0.0) {
+      const CellIndex end =
+          WorldToCell(T_world_laser.x + length_m * dir_x, T_world_laser.y + length_m * dir_y);
+      ray_ends_.push_back({end, hit});
+    }
+    const double next_x = dir_x * step_cos - dir_y * step_sin;
+    dir_y = dir_x * step_sin + dir_y * step_cos;
+    dir_x = next_x;
+  }
+  if (ray_ends_.empty()) return;
+
+  // The per-cell update, with all state in locals so it stays in registers. It keeps the
+  // tile of the last cell (consecutive cells of a ray mostly share it): one unsigned
+  // compare of the offsets from the tile's corner both detects a tile change and gives the
+  // index. Hits only raise and misses only lower a value, so each needs one side of the
+  // clamp. At ~20 instructions per cell this loop is most of the insertion's cost.
+  touched_tiles_.clear();
+  unsigned corner_x = 1u << 31;  // corner cell of the current tile; none yet
+  unsigned corner_y = 1u << 31;
+  Value* cells = nullptr;
+  const auto update_once = [&](int x, int y, int delta_units, auto clamp) {
+    unsigned ox = static_cast<unsigned>(x) - corner_x;
+    unsigned oy = static_cast<unsigned>(y) - corner_y;
+    if ((ox | oy) >= static_cast<unsigned>(kTileSize)) {
+      Tile* tile = MutableTileOrDiscard(TileOf(x), TileOf(y));
+      if (!tile->has_markers) {
+        tile->has_markers = true;
+        touched_tiles_.push_back(tile);
+      }
+      cells = tile->cells;
+      corner_x = static_cast<unsigned>(TileOf(x) * kTileSize);
+      corner_y = static_cast<unsigned>(TileOf(y) * kTileSize);
+      ox = static_cast<unsigned>(x) - corner_x;
+      oy = static_cast<unsigned>(y) - corner_y;
+    }
+    Value& value = cells[(oy << kTileSizeLog2) + ox];
+    const Value old = value;
+    if (old & kUpdateMarker) return;  // already changed by this scan
+    const int field = clamp((old & (kKnownBit - 1)) + delta_units);
+    value = static_cast<Value>(field | kKnownBit | kUpdateMarker);
+  };
+  const int min_field = min_field_;
+  const int max_field = max_field_;
+  const auto clamp_high = [max_field](int field) { return std::min(field, max_field); };
+  const auto clamp_low = [min_field](int field) { return std::max(field, min_field); };
+  // Hits first: the marker then protects them from the misses of neighbouring beams.
+  for (const RayEnd& end : ray_ends_)
+    if (end.hit) update_once(end.cell.x, end.cell.y, hit_units, clamp_high);
+  for (const RayEnd& end : ray_ends_) {
+    TraceLine(origin.x, origin.y, end.cell.x, end.cell.y,
+              [&](int x, int y) { update_once(x, y, miss_units, clamp_low); });
+  }
+  // Unmark by sweeping every touched tile: a sequential, vectorised pass over 8 KB blocks,
+  // instead of remembering each changed cell (8 bytes per cell written in the hot loop).
+  for (Tile* tile : touched_tiles_) {
+    for (Value& value : tile->cells) value &= static_cast<Value>(~kUpdateMarker);
+    tile->has_markers = false;
+  }
+
+  // Every cell written lies on a segment from the origin to an end, so the box of those
+  // points is the box of the written cells.
+  ExtendKnownBounds(origin);
+  for (const RayEnd& end : ray_ends_) ExtendKnownBounds(end.cell);
+}
+
+MapImage OccupancyGrid::ToMapImage(const MapExportOptions& options) const {
+  MapImage map;
+  map.resolution_m = options_.resolution_m;
+  map.occupied_thresh = options.occupied_thresh;
+  map.free_thresh = options.free_thresh;
+  if (!known_bounds_) {
+    map.image = cv::Mat(1, 1, CV_8UC1, cv::Scalar(205));
+    return map;
+  }
+  const int margin = std::clamp(options.margin_cells, 0, kMaxMapImageSide);
+  const CellBox box{{known_bounds_->min.x - margin, known_bounds_->min.y - margin},
+                    {known_bounds_->max.x + margin, known_bounds_->max.y + margin}};
+  if (std::int64_t{box.max.x} - box.min.x >= kMaxMapImageSide ||
+      std::int64_t{box.max.y} - box.min.y >= kMaxMapImageSide)
+    return map;  // empty image: too large for map_server files
+  map.origin = Pose2(box.min.x * options_.resolution_m, box.min.y * options_.resolution_m, 0.0);
+  map.image = cv::Mat(box.height(), box.width(), CV_8UC1);
+
+  // Thresholds on raw values: known and >= occupied, or known and <= free.
+  const Value occupied_value = ProbabilityThresholdValue(options.occupied_thresh);
+  const Value free_value = FreeThresholdValue(options.free_thresh);
+  for (int row = 0; row < box.height(); ++row) {
+    const int y = box.max.y - row;
+    std::uint8_t* out = map.image.ptr<std::uint8_t>(row);
+    // Walk the row one tile span at a time: one lookup per 64 cells.
+    for (int x = box.min.x; x <= box.max.x;) {
+      const int span_end = std::min(box.max.x, (TileOf(x) + 1) * kTileSize - 1);
+      const Tile* tile = FindTile(TileOf(x), TileOf(y));
+      const Value* cells = tile == nullptr ? nullptr : tile->cells + OffsetInTile(y) * kTileSize;
+      for (; x <= span_end; ++x) {
+        const Value v = cells == nullptr ? kUnknownValue : cells[OffsetInTile(x)];
+        std::uint8_t pixel = 205;
+        if (IsKnownValue(v)) {
+          if (v >= occupied_value) {
+            pixel = 0;
+          } else if (v <= free_value) {
+            pixel = 254;
+          }
+        }
+        out[x - box.min.x] = pixel;
+      }
+    }
+  }
+  return map;
+}
+
+}  // namespace hslam::mapping

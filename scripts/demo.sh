@@ -1,16 +1,23 @@
 #!/usr/bin/env bash
-# The demo: simulate the built-in office world (30 m x 20 m, +10 % left-wheel error),
-# map it, and score the result against the simulator's ground truth.
+# The demo: installs what is missing, builds, simulates the built-in office world
+# (30 m x 20 m, +10 % left-wheel encoder error, as in the PSM-FastSLAM paper's Fig. 2),
+# maps it with raw odometry and with PSM laser odometry, and scores both against the
+# simulator's ground truth.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+scripts/setup.sh >/dev/null
 out=${1:-out/demo}
 hslam=build/bin/hslam
 
 "$hslam" simulate --world office --out "$out/sim" --seed 1
-"$hslam" map "$out/sim/log.clf" --method odometry --out "$out/odometry" --quiet
+for method in odometry psm; do
+  "$hslam" map "$out/sim/log.clf" --method "$method" --out "$out/$method" --quiet
+done
 echo
-echo "odometry only (+10 % left-wheel error) against the ground truth:"
-"$hslam" evaluate --trajectory "$out/odometry/trajectory.tum" --groundtruth "$out/sim/groundtruth.tum"
-echo
-echo "map:        $out/odometry/map.png (the trajectory drawn on the map)"
-echo "world:      $out/sim/world.pgm (the simulator's ground-truth world)"
+for method in odometry psm; do
+  ate=$("$hslam" evaluate --trajectory "$out/$method/trajectory.tum" \
+    --groundtruth "$out/sim/groundtruth.tum" | grep "ATE position")
+  printf "%-9s %s\n" "$method" "$ate"
+  echo "          map: $out/$method/map.png"
+done
+echo "world:    $out/sim/world.pgm (the simulator's ground truth)"

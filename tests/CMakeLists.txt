@@ -17,6 +17,7 @@ endfunction()
 
 add_subdirectory(core)
 add_subdirectory(mapping)
+add_subdirectory(frontend)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
 add_subdirectory(e2e)

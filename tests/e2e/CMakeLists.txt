@@ -3,5 +3,6 @@ hslam_add_test_suite(e2e_tests
   map_command_test.cpp
   simulate_command_test.cpp
   evaluate_command_test.cpp
+  psm_accuracy_test.cpp
 )
 add_dependencies(e2e_tests hslam)

@@ -1,0 +1,9 @@
+add_library(hslam_frontend
+  psm_options.cpp
+  polar_scan.cpp
+  polar_scan_matcher.cpp
+  laser_odometry.cpp
+  motion_fusion.cpp
+)
+target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hslam_frontend PUBLIC hslam_core hslam_mapping)

@@ -1,0 +1,160 @@
+#include "frontend/laser_odometry.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "core/odometry_interpolation.h"
+#include "core/resource_usage.h"
+#include "frontend/motion_fusion.h"
+
+namespace hslam::frontend {
+
+bool LaserOdometryOptions::IsValid(std::string* why) const {
+  if (!psm.IsValid(why)) return false;
+  if (!(reference_distance_m > 0.0) || !(reference_angle_rad > 0.0)) {
+    if (why) *why = "laser odometry: reference distance and angle must be positive";
+    return false;
+  }
+  if (!(reference_min_overlap >= 0.0 && reference_min_overlap <= 1.0)) {
+    if (why) *why = "laser odometry: reference_min_overlap must be in [0, 1]";
+    return false;
+  }
+  if (!(odometry_sigma_m > 0.0) || !(odometry_sigma_per_metre >= 0.0) ||
+      !(odometry_sigma_rad > 0.0) || !(odometry_sigma_rad_per_metre >= 0.0) ||
+      !(odometry_sigma_rad_per_rad >= 0.0)) {
+    if (why) *why = "laser odometry: odometry sigmas must be positive";
+    return false;
+  }
+  if (!(gate_chi2 > 0.0) || !(max_speed_mps > 0.0) || !(max_yaw_rate_radps > 0.0)) {
+    if (why) *why = "laser odometry: gate and speed caps must be positive";
+    return false;
+  }
+  return true;
+}
+
+Eigen::Matrix3d LaserOdometry::GuessInformation(const Pose2& guess, bool from_odometry) const {
+  // The constant-velocity guess counts as a few times less certain than wheel odometry.
+  const double scale = from_odometry ? 1.0 : 3.0;
+  return MotionGuessInformation(guess, scale * options_.odometry_sigma_m,
+                                scale * options_.odometry_sigma_per_metre,
+                                scale * options_.odometry_sigma_rad,
+                                scale * options_.odometry_sigma_rad_per_metre,
+                                scale * options_.odometry_sigma_rad_per_rad);
+}
+
+LaserOdometry::LaserOdometry(const LaserOdometryOptions& options)
+    : options_(options), matcher_(options.psm) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    std::fprintf(stderr, "LaserOdometry: invalid options: %s\n", why.c_str());
+    std::abort();
+  }
+}
+
+Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& odometry) {
+  ++stats_.scans;
+  const std::optional<Pose2> odom = options_.use_odometry ? odometry : std::nullopt;
+  if (!has_reference_) {
+    matcher_.Prepare(scan, &reference_);
+    has_reference_ = true;
+    reference_pose_ = odom.value_or(Pose2());
+    reference_odometry_ = odom;
+    last_pose_ = previous_pose_ = reference_pose_;
+    last_time_s_ = previous_time_s_ = scan.time_s;
+    poses_seen_ = 1;
+    ++stats_.matched;
+    return reference_pose_;
+  }
+
+  // The guess: odometry's motion since the reference, else constant velocity.
+  Pose2 predicted;
+  if (odom && reference_odometry_) {
+    predicted = reference_pose_ * Between(*reference_odometry_, *odom);
+  } else if (poses_seen_ >= 2 && last_time_s_ > previous_time_s_) {
+    const Pose2 velocity_step = Between(previous_pose_, last_pose_);
+    const double ratio = (scan.time_s - last_time_s_) / (last_time_s_ - previous_time_s_);
+    const double r = std::clamp(ratio, 0.0, 3.0);
+    const double dt = std::max(scan.time_s - last_time_s_, 1e-3);
+    // A diverged estimate must not feed itself: cap the extrapolated speeds.
+    const double speed_scale =
+        std::min(1.0, options_.max_speed_mps * dt / std::max(r * velocity_step.Norm(), 1e-9));
+    const double turn_scale = std::min(
+        1.0, options_.max_yaw_rate_radps * dt / std::max(r * std::abs(velocity_step.yaw), 1e-9));
+    predicted = last_pose_ * Pose2(r * speed_scale * velocity_step.x,
+                                   r * speed_scale * velocity_step.y,
+                                   r * turn_scale * velocity_step.yaw);
+  } else {
+    predicted = last_pose_;
+  }
+  const Pose2 guess = Between(reference_pose_, predicted);
+
+  matcher_.Prepare(scan, &current_);
+  last_match_ = matcher_.Match(reference_, current_, guess);
+  Pose2 pose;
+  bool replace_reference = false;
+  const bool usable = last_match_.ok() || last_match_.status == PsmStatus::kNotConverged;
+  bool gated = false;
+  if (usable) {
+    // Where the match is blind (a corridor's long axis) the guess decides.
+    const Eigen::Matrix3d guess_information = GuessInformation(guess, odom.has_value());
+    // A match far outside the guess's uncertainty is an alias (periodic doors, pilasters),
+    // not a measurement: gate it by its Mahalanobis distance from the guess.
+    const Eigen::Vector3d innovation(last_match_.T_ref_cur.x - guess.x,
+                                     last_match_.T_ref_cur.y - guess.y,
+                                     WrapAngle(last_match_.T_ref_cur.yaw - guess.yaw));
+    gated = innovation.dot(guess_information * innovation) > options_.gate_chi2;
+  }
+  if (usable && !gated) {
+    const Pose2 motion = FuseMotions(last_match_.T_ref_cur, last_match_.information, guess,
+                                     GuessInformation(guess, odom.has_value()));
+    pose = reference_pose_ * motion;
+    const double overlap =
+        current_.valid_count > 0 ? double(last_match_.associated) / current_.valid_count : 0.0;
+    replace_reference = motion.Norm() > options_.reference_distance_m ||
+                        std::abs(motion.yaw) > options_.reference_angle_rad ||
+                        overlap < options_.reference_min_overlap;
+    ++stats_.matched;
+    if (last_match_.corridor) ++stats_.corridor_scans;
+  } else {
+    ++stats_.failed;
+    if (gated) ++stats_.gated;
+    pose = predicted;
+    replace_reference = true;
+  }
+  if (replace_reference) {
+    std::swap(reference_, current_);
+    reference_pose_ = pose;
+    reference_odometry_ = odom;
+    ++stats_.reference_updates;
+  }
+  previous_pose_ = last_pose_;
+  previous_time_s_ = last_time_s_;
+  last_pose_ = pose;
+  last_time_s_ = scan.time_s;
+  ++poses_seen_;
+  return pose;
+}
+
+Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
+                            LaserOdometryStats* stats, std::vector<double>* scan_ms) {
+  LaserOdometry odometry(options);
+  const Trajectory wheel = OdometryAtScans(log);  // empty without odometry
+  Trajectory trajectory;
+  trajectory.reserve(log.scans.size());
+  if (scan_ms != nullptr) scan_ms->reserve(log.scans.size());
+  size_t index = 0;
+  for (const LaserScan& scan : log.scans) {
+    if (scan.sensor_id != 0) continue;
+    const Stopwatch stopwatch;
+    std::optional<Pose2> wheel_pose;
+    if (index < wheel.size()) wheel_pose = wheel[index].pose;
+    ++index;
+    trajectory.push_back({scan.time_s, odometry.Process(scan, wheel_pose)});
+    if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
+  }
+  *stats = odometry.stats();
+  return trajectory;
+}
+
+}  // namespace hslam::frontend

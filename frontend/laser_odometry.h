@@ -1,0 +1,98 @@
+#ifndef HSLAM_FRONTEND_LASER_ODOMETRY_H_
+#define HSLAM_FRONTEND_LASER_ODOMETRY_H_
+
+#include <optional>
+
+#include "core/pose2.h"
+#include "core/sensor_data.h"
+#include "core/trajectory_io.h"
+#include "frontend/polar_scan_matcher.h"
+
+namespace hslam::frontend {
+
+struct LaserOdometryOptions {
+  PsmOptions psm;
+  // Seed each match with wheel odometry when the caller gives it; otherwise (or when
+  // false) with a constant-velocity guess from the last two estimates.
+  bool use_odometry = true;
+  // The reference scan is replaced once the current scan is this far from it (metres,
+  // radians), or when fewer than this share of its points associate: matching against a
+  // kept reference instead of the previous scan stops per-scan errors from adding up.
+  double reference_distance_m = 0.5;
+  double reference_angle_rad = 0.35;
+  double reference_min_overlap = 0.6;
+  // Uncertainty of the wheel-odometry guess, used to fill in what the match cannot see:
+  // sigma = odometry_sigma_m + odometry_sigma_per_metre * distance (the constant-velocity
+  // guess counts as a few times less certain).
+  double odometry_sigma_m = 0.01;
+  double odometry_sigma_per_metre = 0.1;
+  // ... and of its heading: sigma = rad + rad_per_metre * distance + rad_per_rad * |turn|.
+  double odometry_sigma_rad = 0.02;
+  double odometry_sigma_rad_per_metre = 0.1;
+  double odometry_sigma_rad_per_rad = 0.1;
+  // Matches further than this squared Mahalanobis distance from the guess are aliases
+  // and rejected. Generous (20 sigma along one axis): real odometry errors are far from
+  // Gaussian, and a tighter gate on the radish logs rejects good matches (fr079: 68
+  // rejected at 10 sigma, local error 0.039 m instead of 0.032 m).
+  double gate_chi2 = 400.0;
+  // Caps of the constant-velocity extrapolation.
+  double max_speed_mps = 2.0;
+  double max_yaw_rate_radps = 3.0;
+  bool IsValid(std::string* why) const;
+};
+
+// Per-scan statistics of the laser odometry.
+struct LaserOdometryStats {
+  int scans = 0;
+  int matched = 0;             // scans whose match converged
+  int failed = 0;              // scans placed by the guess alone
+  int gated = 0;               // of those, matches rejected as too far from the guess
+  int reference_updates = 0;
+  int corridor_scans = 0;
+};
+
+// Laser odometry by chained Polar Scan Matching: each scan is matched against a reference
+// scan (a recent one, kept while it overlaps enough), seeded by wheel odometry or a
+// constant-velocity guess. A failed match places the scan by its guess and makes it the
+// new reference, so tracking goes on.
+class LaserOdometry {
+ public:
+  explicit LaserOdometry(const LaserOdometryOptions& options = {});
+
+  // The robot pose at `scan`, in the frame of the first scan's pose (the first odometry
+  // pose if given, else the identity). `odometry` is the wheel-odometry pose at the
+  // scan's time, if known.
+  Pose2 Process(const LaserScan& scan, const std::optional<Pose2>& odometry);
+
+  // The last match (against the current reference).
+  const PsmResult& last_match() const { return last_match_; }
+  const LaserOdometryStats& stats() const { return stats_; }
+
+ private:
+  Eigen::Matrix3d GuessInformation(const Pose2& guess, bool from_odometry) const;
+
+  const LaserOdometryOptions options_;
+  PolarScanMatcher matcher_;
+  PolarScan reference_;
+  PolarScan current_;
+  bool has_reference_ = false;
+  Pose2 reference_pose_;
+  std::optional<Pose2> reference_odometry_;
+  Pose2 last_pose_;
+  Pose2 previous_pose_;
+  double last_time_s_ = 0.0;
+  double previous_time_s_ = 0.0;
+  int poses_seen_ = 0;
+  PsmResult last_match_;
+  LaserOdometryStats stats_;
+};
+
+// Laser odometry over every front-laser scan of `log`, seeded by the odometry each scan
+// carries (or by ODOM) when options.use_odometry: one pose per scan, at its time. Fills
+// `stats` and, if given, the time per scan in `scan_ms`.
+Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
+                            LaserOdometryStats* stats, std::vector<double>* scan_ms = nullptr);
+
+}  // namespace hslam::frontend
+
+#endif  // HSLAM_FRONTEND_LASER_ODOMETRY_H_
