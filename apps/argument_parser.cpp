@@ -66,8 +66,8 @@ Status ArgumentParser::Parse(int argc, char** argv, int first) {
     positional_values_.push_back(arg);
   }
   if (positional_values_.size() < positionals_.size())
-    return Status::InvalidInput(prefix + "missing " + positionals_[positional_values_.size()].first +
-                                " (see --help)");
+    return Status::InvalidInput(prefix + "missing " +
+                                positionals_[positional_values_.size()].first + " (see --help)");
   for (const Option& option : options_)
     if (option.required && !option.value)
       return Status::InvalidInput(prefix + "missing " + option.name + " " + option.value_name);
@@ -92,8 +92,7 @@ std::string ArgumentParser::Help() const {
   out << "\noptions:\n";
   for (const Option& option : options_) {
     std::string left = option.name + (option.value_name.empty() ? "" : " " + option.value_name);
-    out << "  " << left << std::string(left.size() < 22 ? 24 - left.size() : 2, ' ')
-        << option.help;
+    out << "  " << left << std::string(left.size() < 22 ? 24 - left.size() : 2, ' ') << option.help;
     if (option.default_value) out << " (default: " << *option.default_value << ")";
     out << "\n";
   }

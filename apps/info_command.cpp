@@ -65,7 +65,8 @@ int RunInfoCommand(int argc, char** argv) {
               log.imu.empty() ? "none" : (std::to_string(log.imu.size()) + " readings").c_str());
   if (log.skipped_lines > 0) {
     std::printf("skipped lines: %d\n", log.skipped_lines);
-    for (const std::string& warning : log.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    for (const std::string& warning : log.warnings)
+      std::fprintf(stderr, "warning: %s\n", warning.c_str());
   }
   return 0;
 }

@@ -48,8 +48,8 @@ int RunMapCommand(int argc, char** argv) {
   }
   const std::string motion = parser.Get("--motion");
   if (motion != "odometry" && motion != "laser")
-    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --motion '" + motion +
-                                            "' (odometry, laser)"));
+    return ExitCodeFor(
+        Status::InvalidInput("hslam map: unknown --motion '" + motion + "' (odometry, laser)"));
   if (method == "odometry" && motion != "odometry")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));

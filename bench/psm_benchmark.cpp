@@ -30,8 +30,7 @@ std::vector<Pair> MakePairs(int beams, int count) {
   std::mt19937_64 rng(1);
   std::vector<Pair> pairs(count);
   for (int i = 0; i < count; ++i) {
-    const Eigen::Vector2d at =
-        office.route.waypoints_m[i % office.route.waypoints_m.size()];
+    const Eigen::Vector2d at = office.route.waypoints_m[i % office.route.waypoints_m.size()];
     const Pose2 pose(at.x(), at.y(), 0.7 * i);
     pairs[i].motion = Pose2(0.12, 0.09, 0.05);
     SimulateLaserScan(office.world, laser, pose, rng, &pairs[i].reference_scan);

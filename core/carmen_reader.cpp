@@ -24,8 +24,9 @@ namespace {
 
 constexpr int kMaxBeams = 100000;
 const std::set<std::string_view> kIgnoredMessages = {
-    "SYNC", "TRUEPOS", "NMEA-GGA", "NMEA-RMC", "SONAR", "BUMPER", "SCANMARK", "POSITIONLASER",
-    "VECTORMOVE", "ROBOTVELOCITY", "GPSNMEA", "BASEVELOCITY", "FOLLOWTRAJECTORY"};
+    "SYNC",    "TRUEPOS",      "NMEA-GGA",        "NMEA-RMC",   "SONAR",
+    "BUMPER",  "SCANMARK",     "POSITIONLASER",   "VECTORMOVE", "ROBOTVELOCITY",
+    "GPSNMEA", "BASEVELOCITY", "FOLLOWTRAJECTORY"};
 
 // FLASER carries no angles: a 180-degree sweep starting at -90 degrees. 181 (or 361)
 // beams include both ends; 180 (or 360) beams stop one step short of +90 degrees.
@@ -82,9 +83,8 @@ class LineParser {
   bool Timestamp(size_t i, double* time_s, std::string* why) {
     const size_t remaining = tokens_.size() > i ? tokens_.size() - i : 0;
     if (remaining < 2 || remaining > 3)
-      return Fail(why, "expected 'timestamp host logger_timestamp' at value " +
-                           std::to_string(i) + ", the line has " +
-                           std::to_string(tokens_.size()) + " values");
+      return Fail(why, "expected 'timestamp host logger_timestamp' at value " + std::to_string(i) +
+                           ", the line has " + std::to_string(tokens_.size()) + " values");
     return Number(i, time_s, why);
   }
 
@@ -153,8 +153,9 @@ class LineParser {
     scan->range_max_m = config[4];
     int remissions = 0;
     const size_t remission_count_at = 9 + static_cast<size_t>(beams);
-    if (remission_count_at >= tokens_.size() || !ParseInt(tokens_[remission_count_at], &remissions) ||
-        remissions < 0 || remissions > kMaxBeams)
+    if (remission_count_at >= tokens_.size() ||
+        !ParseInt(tokens_[remission_count_at], &remissions) || remissions < 0 ||
+        remissions > kMaxBeams)
       return Fail(why, "bad remission count");
     *next = remission_count_at + 1 + remissions;
     if (*next > tokens_.size()) return Fail(why, "line ends early (truncated?)");
@@ -242,8 +243,8 @@ void ResolveLegacyLaserParameters(SensorLog* log) {
     for (LaserScan& scan : log->scans) {
       if (scan.sensor_id != sensor || scan.range_max_m != 0.0) continue;
       scan.range_max_m = std::max(range_max, 0.1);
-      scan.T_robot_laser = sensor == 0 ? Pose2(front_offset, 0.0, 0.0)
-                                       : Pose2(rear_offset, 0.0, M_PI);
+      scan.T_robot_laser =
+          sensor == 0 ? Pose2(front_offset, 0.0, 0.0) : Pose2(rear_offset, 0.0, M_PI);
     }
   }
 }

@@ -1,12 +1,12 @@
 #include "core/file_io.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-
-#include <unistd.h>
 
 namespace hslam {
 
@@ -47,8 +47,7 @@ Status CheckReadableFile(const std::string& path) {
   if (std::filesystem::is_directory(status))
     return Status::InvalidInput(path + ": is a directory, not a file");
   std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (file == nullptr)
-    return Status::InvalidInput(path + ": cannot open: " + std::strerror(errno));
+  if (file == nullptr) return Status::InvalidInput(path + ": cannot open: " + std::strerror(errno));
   std::fclose(file);
   return Status::Ok();
 }

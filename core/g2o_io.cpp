@@ -1,7 +1,6 @@
 #include "core/g2o_io.h"
 
 #include <Eigen/Eigenvalues>
-
 #include <cstdio>
 #include <memory>
 #include <unordered_set>

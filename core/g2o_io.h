@@ -1,10 +1,9 @@
 #ifndef HSLAM_CORE_G2O_IO_H_
 #define HSLAM_CORE_G2O_IO_H_
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "core/pose2.h"
 #include "core/status.h"

@@ -107,7 +107,7 @@ class Bzip2Source : public LineReader::Source {
         if (n > 0) return n;
         continue;
       }
-      *error = code == BZ_UNEXPECTED_EOF ? "truncated bzip2 data"
+      *error = code == BZ_UNEXPECTED_EOF     ? "truncated bzip2 data"
                : code == BZ_DATA_ERROR_MAGIC ? "not bzip2 data"
                : code == BZ_DATA_ERROR       ? "corrupt bzip2 data (checksum or format error)"
                                              : "bzip2 read error";

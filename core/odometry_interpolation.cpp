@@ -5,9 +5,9 @@
 namespace hslam {
 
 Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s) {
-  const auto after = std::lower_bound(
-      odometry.begin(), odometry.end(), time_s,
-      [](const OdometryReading& reading, double t) { return reading.time_s < t; });
+  const auto after =
+      std::lower_bound(odometry.begin(), odometry.end(), time_s,
+                       [](const OdometryReading& reading, double t) { return reading.time_s < t; });
   if (after == odometry.begin()) return odometry.front().pose;
   if (after == odometry.end()) return odometry.back().pose;
   const OdometryReading& before = *(after - 1);

@@ -1,10 +1,9 @@
 #ifndef HSLAM_CORE_POSE2_H_
 #define HSLAM_CORE_POSE2_H_
 
+#include <Eigen/Core>
 #include <cmath>
 #include <ostream>
-
-#include <Eigen/Core>
 
 namespace hslam {
 

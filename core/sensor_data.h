@@ -23,8 +23,8 @@ struct LaserScan {
   double range_min_m = 0.0;
   double range_max_m = 80.0;
   std::vector<float> ranges_m;
-  Pose2 T_robot_laser;              // mounting of the laser on the robot
-  std::optional<Pose2> odom_pose;   // robot odometry pose carried by the message, if any
+  Pose2 T_robot_laser;             // mounting of the laser on the robot
+  std::optional<Pose2> odom_pose;  // robot odometry pose carried by the message, if any
 
   int size() const { return static_cast<int>(ranges_m.size()); }
   double Bearing(int i) const { return angle_min_rad + i * angle_increment_rad; }
@@ -72,7 +72,7 @@ struct SensorLog {
   std::map<std::string, int> message_counts;  // per message type, as read
   bool odometry_from_scans = false;           // no ODOM lines: taken from the laser messages
   int skipped_lines = 0;
-  std::vector<std::string> warnings;          // the first few skipped lines, with file:line
+  std::vector<std::string> warnings;  // the first few skipped lines, with file:line
 
   // Rebuilds `events` from the three vectors (stable by time, lasers after odometry at
   // equal times so that a scan sees the odometry of its own instant).

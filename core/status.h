@@ -18,7 +18,9 @@ class Status {
   static Status InvalidInput(std::string message) {
     return Status(Code::kInvalidInput, std::move(message));
   }
-  static Status Internal(std::string message) { return Status(Code::kInternal, std::move(message)); }
+  static Status Internal(std::string message) {
+    return Status(Code::kInternal, std::move(message));
+  }
 
   bool ok() const { return code_ == Code::kOk; }
   Code code() const { return code_; }

@@ -36,11 +36,10 @@ bool LaserOdometryOptions::IsValid(std::string* why) const {
 Eigen::Matrix3d LaserOdometry::GuessInformation(const Pose2& guess, bool from_odometry) const {
   // The constant-velocity guess counts as a few times less certain than wheel odometry.
   const double scale = from_odometry ? 1.0 : 3.0;
-  return MotionGuessInformation(guess, scale * options_.odometry_sigma_m,
-                                scale * options_.odometry_sigma_per_metre,
-                                scale * options_.odometry_sigma_rad,
-                                scale * options_.odometry_sigma_rad_per_metre,
-                                scale * options_.odometry_sigma_rad_per_rad);
+  return MotionGuessInformation(
+      guess, scale * options_.odometry_sigma_m, scale * options_.odometry_sigma_per_metre,
+      scale * options_.odometry_sigma_rad, scale * options_.odometry_sigma_rad_per_metre,
+      scale * options_.odometry_sigma_rad_per_rad);
 }
 
 LaserOdometry::LaserOdometry(const LaserOdometryOptions& options)
@@ -81,9 +80,9 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
         std::min(1.0, options_.max_speed_mps * dt / std::max(r * velocity_step.Norm(), 1e-9));
     const double turn_scale = std::min(
         1.0, options_.max_yaw_rate_radps * dt / std::max(r * std::abs(velocity_step.yaw), 1e-9));
-    predicted = last_pose_ * Pose2(r * speed_scale * velocity_step.x,
-                                   r * speed_scale * velocity_step.y,
-                                   r * turn_scale * velocity_step.yaw);
+    predicted =
+        last_pose_ * Pose2(r * speed_scale * velocity_step.x, r * speed_scale * velocity_step.y,
+                           r * turn_scale * velocity_step.yaw);
   } else {
     predicted = last_pose_;
   }

@@ -44,9 +44,9 @@ struct LaserOdometryOptions {
 // Per-scan statistics of the laser odometry.
 struct LaserOdometryStats {
   int scans = 0;
-  int matched = 0;             // scans whose match converged
-  int failed = 0;              // scans placed by the guess alone
-  int gated = 0;               // of those, matches rejected as too far from the guess
+  int matched = 0;  // scans whose match converged
+  int failed = 0;   // scans placed by the guess alone
+  int gated = 0;    // of those, matches rejected as too far from the guess
   int reference_updates = 0;
   int corridor_scans = 0;
 };

@@ -42,7 +42,8 @@ void PreparePolarScan(const LaserScan& scan, const PsmOptions& options, PolarSca
   float window[kMaxMedianWindow];
   for (int i = 0; i < n; ++i) {
     int count = 0;
-    for (int k = std::max(0, i - half); k <= std::min(n - 1, i + half); ++k) window[count++] = raw(k);
+    for (int k = std::max(0, i - half); k <= std::min(n - 1, i + half); ++k)
+      window[count++] = raw(k);
     std::nth_element(window, window + count / 2, window + count);
     const float r = window[count / 2];
     out->range_m[i] = (std::isfinite(r) && r >= min_range && r <= max_range) ? r : kNaN;

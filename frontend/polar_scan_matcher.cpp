@@ -2,13 +2,12 @@
 // coordinates", IJRR 26(10), 2007. Section numbers below refer to that paper.
 #include "frontend/polar_scan_matcher.h"
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-
-#include <Eigen/Eigenvalues>
 
 namespace hslam::frontend {
 namespace {
@@ -26,9 +25,11 @@ inline float FastAtan2(float y, float x) {
   if (big == 0.0f) return 0.0f;
   const float t = std::min(ax, ay) / big;
   const float t2 = t * t;
-  float a = t * (0.99997726f +
-                 t2 * (-0.33262347f +
-                       t2 * (0.19354346f + t2 * (-0.11643287f + t2 * (0.05265332f + t2 * -0.01172120f)))));
+  float a =
+      t *
+      (0.99997726f +
+       t2 * (-0.33262347f +
+             t2 * (0.19354346f + t2 * (-0.11643287f + t2 * (0.05265332f + t2 * -0.01172120f)))));
   if (ay > ax) a = 1.57079632679f - a;
   if (x < 0.0f) a = 3.14159265359f - a;
   return y < 0.0f ? -a : a;
@@ -46,11 +47,16 @@ Pose2 LaserToRobot(const Pose2& T_laser, const Pose2& T_rl) {
 
 const char* ToString(PsmStatus status) {
   switch (status) {
-    case PsmStatus::kConverged: return "converged";
-    case PsmStatus::kNotConverged: return "not converged";
-    case PsmStatus::kTooFewPoints: return "too few points";
-    case PsmStatus::kDegenerate: return "degenerate";
-    case PsmStatus::kMismatchedScans: return "mismatched scans";
+    case PsmStatus::kConverged:
+      return "converged";
+    case PsmStatus::kNotConverged:
+      return "not converged";
+    case PsmStatus::kTooFewPoints:
+      return "too few points";
+    case PsmStatus::kDegenerate:
+      return "degenerate";
+    case PsmStatus::kMismatchedScans:
+      return "mismatched scans";
   }
   return "unknown";
 }
@@ -346,7 +352,8 @@ PsmResult PolarScanMatcher::Match(const PolarScan& reference, const PolarScan& c
     Project(current, T);
     const LineSystem system = AccumulateLineSystem(reference, T, max_error, weight_c);
     if (system.rows < 3) break;
-    const Eigen::Matrix3d H = system.JtWJ + 1e-6 * system.JtWJ.trace() * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d H =
+        system.JtWJ + 1e-6 * system.JtWJ.trace() * Eigen::Matrix3d::Identity();
     const Eigen::Vector3d delta = H.ldlt().solve(system.JtWe);
     if (!delta.allFinite()) break;
     T = Pose2(T.x + delta.x(), T.y + delta.y(), T.yaw + delta.z());

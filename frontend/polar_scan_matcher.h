@@ -1,9 +1,8 @@
 #ifndef HSLAM_FRONTEND_POLAR_SCAN_MATCHER_H_
 #define HSLAM_FRONTEND_POLAR_SCAN_MATCHER_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "core/pose2.h"
 #include "frontend/polar_scan.h"
@@ -97,9 +96,9 @@ class PolarScanMatcher {
   std::vector<float> sin_;
   double table_angle_min_ = 0.0;
   double table_increment_ = 0.0;
-  std::vector<float> projected_;  // projected current range per reference bearing (inf: none)
-  std::vector<float> projected_u_;   // per current point: fractional reference bearing
-  std::vector<float> projected_r_;   // per current point: range from the reference origin
+  std::vector<float> projected_;    // projected current range per reference bearing (inf: none)
+  std::vector<float> projected_u_;  // per current point: fractional reference bearing
+  std::vector<float> projected_r_;  // per current point: range from the reference origin
 };
 
 }  // namespace hslam::frontend

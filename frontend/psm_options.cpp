@@ -20,7 +20,8 @@ bool PsmOptions::IsValid(std::string* why) const {
     return fail("psm: weighting constants must be positive");
   if (max_iterations < 1 || max_iterations > 1000) return fail("psm: max_iterations 1..1000");
   if (converged_steps < 1) return fail("psm: converged_steps must be >= 1");
-  if (refine_iterations < 0 || refine_iterations > 100) return fail("psm: refine_iterations 0..100");
+  if (refine_iterations < 0 || refine_iterations > 100)
+    return fail("psm: refine_iterations 0..100");
   if (min_associated < 3) return fail("psm: min_associated must be >= 3");
   if (!(min_associated_fraction >= 0.0 && min_associated_fraction <= 1.0))
     return fail("psm: min_associated_fraction must be in [0, 1]");

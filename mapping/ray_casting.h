@@ -86,12 +86,16 @@ void TraceLine(int x0, int y0, int x1, int y1, Visit&& visit) {
   std::int64_t minor = std::int64_t{1} << (kFractionBits - 1);  // + 0.5: round to nearest
   if (x_major) {
     const int step = dx > 0 ? 1 : -1;
-    for (int i = 0, x = x0; i <= steps; ++i, x += step, minor += slope)
+    for (int x = x0;; x += step, minor += slope) {
       if (!internal::VisitCell(visit, x, y0 + static_cast<int>(minor >> kFractionBits))) return;
+      if (x == x1) return;
+    }
   } else {
     const int step = dy > 0 ? 1 : -1;
-    for (int i = 0, y = y0; i <= steps; ++i, y += step, minor += slope)
+    for (int y = y0;; y += step, minor += slope) {
       if (!internal::VisitCell(visit, x0 + static_cast<int>(minor >> kFractionBits), y)) return;
+      if (y == y1) return;
+    }
   }
 }
 

@@ -126,14 +126,14 @@ TEST(CarmenReaderTest, InvalidRangesBecomeInvalidBeams) {
 TEST(CarmenReaderTest, BadLinesAreCountedWarningsWithFileAndLine) {
   TemporaryDirectory dir;
   WriteTextFile(dir.File("bad.clf"),
-                Flaser(10, "1.0", 1.0) +          // line 1: fine
-                "FLASER 10 1 2 3\n" +            // line 2: truncated
-                "ODOM 1 2 abc 0 0 0 3 h 3\n" +   // line 3: non-numeric
-                "FLASER 12 1 1 1 0 0 0 0 0 0 1 h 1\n" +  // line 4: beam count disagrees
-                "WEIRDMSG 1 2 3\n" +             // line 5: unknown type
-                "SYNC tag\n" +                   // line 6: known, ignored
-                "FLASER -3 0 0 0 0 0 0 1 h 1\n" +  // line 7: bad count
-                Odom(0.0, 2.0));                 // line 8: fine
+                Flaser(10, "1.0", 1.0) +                     // line 1: fine
+                    "FLASER 10 1 2 3\n" +                    // line 2: truncated
+                    "ODOM 1 2 abc 0 0 0 3 h 3\n" +           // line 3: non-numeric
+                    "FLASER 12 1 1 1 0 0 0 0 0 0 1 h 1\n" +  // line 4: beam count disagrees
+                    "WEIRDMSG 1 2 3\n" +                     // line 5: unknown type
+                    "SYNC tag\n" +                           // line 6: known, ignored
+                    "FLASER -3 0 0 0 0 0 0 1 h 1\n" +        // line 7: bad count
+                    Odom(0.0, 2.0));                         // line 8: fine
   SensorLog log = ReadOk(dir.File("bad.clf"));
   EXPECT_EQ(log.scans.size(), 1u);
   EXPECT_EQ(log.odometry.size(), 1u);
@@ -185,7 +185,8 @@ TEST(CarmenReaderTest, FileLevelErrors) {
 
 std::string SampleLog() {
   std::string text;
-  for (int i = 0; i < 200; ++i) text += Odom(0.01 * i, i * 0.1) + Flaser(181, "4.25", i * 0.1 + 0.05);
+  for (int i = 0; i < 200; ++i)
+    text += Odom(0.01 * i, i * 0.1) + Flaser(181, "4.25", i * 0.1 + 0.05);
   return text;
 }
 

@@ -69,11 +69,11 @@ TEST(BadInputTest, CorruptBzip2IsAnError) {
 TEST(BadInputTest, BadLinesAreCountedAndStrictModeStopsAtTheFirst) {
   TemporaryDirectory dir;
   std::string text = GoodLines(10);
-  text += "FLASER 180 1.0 2.0 3.0\n";                                  // truncated
-  text += "ODOM 1 x 0 0 0 0 200 h 200\n";                              // non-numeric
-  text += "FLASER 3 1 2 3 4 0 0 0 0 0 0 201 h 201\n";                  // count disagrees
-  text += "FLASER 3 nan -1 0 0 0 0 0 0 0 202 h 202\n";                // invalid beams: kept
-  text += "BOGUS 1 2 3\n";                                             // unknown type
+  text += "FLASER 180 1.0 2.0 3.0\n";                   // truncated
+  text += "ODOM 1 x 0 0 0 0 200 h 200\n";               // non-numeric
+  text += "FLASER 3 1 2 3 4 0 0 0 0 0 0 201 h 201\n";   // count disagrees
+  text += "FLASER 3 nan -1 0 0 0 0 0 0 0 202 h 202\n";  // invalid beams: kept
+  text += "BOGUS 1 2 3\n";                              // unknown type
   text += GoodLines(3);
   WriteTextFile(dir.File("bad.clf"), text);
   const int first_bad_line = CountLines(GoodLines(10)) + 1;
@@ -81,8 +81,7 @@ TEST(BadInputTest, BadLinesAreCountedAndStrictModeStopsAtTheFirst) {
   std::string out, err;
   ASSERT_EQ(RunHslam("info " + dir.File("bad.clf"), &out, &err), 0) << err;
   EXPECT_NE(out.find("skipped lines: 4"), std::string::npos) << out;
-  EXPECT_NE(err.find("bad.clf:" + std::to_string(first_bad_line) + ":"), std::string::npos)
-      << err;
+  EXPECT_NE(err.find("bad.clf:" + std::to_string(first_bad_line) + ":"), std::string::npos) << err;
   EXPECT_NE(err.find("unknown message type 'BOGUS'"), std::string::npos) << err;
   EXPECT_NE(out.find("FLASER 14"), std::string::npos) << out;
 

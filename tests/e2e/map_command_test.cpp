@@ -41,8 +41,7 @@ TEST(MapCommandTest, OdometryMethodWritesAllOutputs) {
   TemporaryDirectory dir;
   testing::WriteTextFile(dir.File("log.clf"), CorridorLog(60));
   std::string out, err;
-  ASSERT_EQ(RunHslam("map " + dir.File("log.clf") + " --method odometry --out " +
-                         dir.File("run"),
+  ASSERT_EQ(RunHslam("map " + dir.File("log.clf") + " --method odometry --out " + dir.File("run"),
                      &out, &err),
             0)
       << err;
@@ -69,9 +68,9 @@ TEST(MapCommandTest, OdometryMethodWritesAllOutputs) {
   EXPECT_EQ(pixel(3.0, 1.0), 254);
 
   const std::string report = testing::ReadTextFile(dir.File("run/report.json"));
-  for (const char* key : {"\"scans_read\": 60", "\"scans_processed\": 60", "\"wall_time_s\"",
-                          "\"ms_per_scan\"", "\"peak_memory_mib\"", "\"loop_closures\"",
-                          "\"resamplings\"", "\"method\": \"odometry\""})
+  for (const char* key :
+       {"\"scans_read\": 60", "\"scans_processed\": 60", "\"wall_time_s\"", "\"ms_per_scan\"",
+        "\"peak_memory_mib\"", "\"loop_closures\"", "\"resamplings\"", "\"method\": \"odometry\""})
     EXPECT_NE(report.find(key), std::string::npos) << key << "\n" << report;
 }
 
@@ -100,9 +99,9 @@ TEST(MapCommandTest, IntelOdometryReproducesThePublishedRelationError) {
   HSLAM_REQUIRE_DATA("radish/intel.relations", relations_path);
   TemporaryDirectory dir;
   std::string out, err;
-  ASSERT_EQ(RunHslam("map " + log_path + " --method odometry --quiet --out " + dir.File("o"),
-                     &out, &err),
-            0)
+  ASSERT_EQ(
+      RunHslam("map " + log_path + " --method odometry --quiet --out " + dir.File("o"), &out, &err),
+      0)
       << err;
   ASSERT_EQ(RunHslam("evaluate --trajectory " + dir.File("o/trajectory.tum") + " --relations " +
                          relations_path,
@@ -113,9 +112,8 @@ TEST(MapCommandTest, IntelOdometryReproducesThePublishedRelationError) {
   const size_t all = out.find("all:");
   ASSERT_NE(all, std::string::npos) << out;
   double trans = 0, trans_std = 0, rot = 0;
-  ASSERT_EQ(std::sscanf(out.c_str() + all, "all: trans %lf ± %lf m rot %lf", &trans, &trans_std,
-                        &rot),
-            3)
+  ASSERT_EQ(
+      std::sscanf(out.c_str() + all, "all: trans %lf ± %lf m rot %lf", &trans, &trans_std, &rot), 3)
       << out;
   EXPECT_NEAR(trans, 7.37, 0.0737);
   EXPECT_NEAR(rot, 39.2, 0.392);

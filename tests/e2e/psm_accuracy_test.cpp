@@ -15,7 +15,7 @@ namespace {
 
 struct Bounds {
   const char* log;
-  double local_max_m;      // PSM seeded by odometry, local mean
+  double local_max_m;        // PSM seeded by odometry, local mean
   double laser_local_max_m;  // --motion laser, local mean
 };
 
@@ -34,17 +34,18 @@ TEST_P(PsmAccuracyTest, BeatsRawOdometryOnTheRelationMetric) {
   const auto odometry = evaluation::EvaluateRelations(OdometryAtScans(log), relations);
   frontend::LaserOdometryStats stats;
   frontend::LaserOdometryOptions options;
-  const auto psm = evaluation::EvaluateRelations(
-      frontend::RunLaserOdometry(log, options, &stats), relations);
+  const auto psm =
+      evaluation::EvaluateRelations(frontend::RunLaserOdometry(log, options, &stats), relations);
   options.use_odometry = false;
   frontend::LaserOdometryStats laser_stats;
   const auto laser = evaluation::EvaluateRelations(
       frontend::RunLaserOdometry(log, options, &laser_stats), relations);
-  std::printf("%s: odometry all %.4f local %.4f | psm all %.4f local %.4f (%d failed) | "
-              "laser all %.4f local %.4f (%d failed)\n",
-              name.c_str(), odometry.all.translation_m.mean, odometry.local.translation_m.mean,
-              psm.all.translation_m.mean, psm.local.translation_m.mean, stats.failed,
-              laser.all.translation_m.mean, laser.local.translation_m.mean, laser_stats.failed);
+  std::printf(
+      "%s: odometry all %.4f local %.4f | psm all %.4f local %.4f (%d failed) | "
+      "laser all %.4f local %.4f (%d failed)\n",
+      name.c_str(), odometry.all.translation_m.mean, odometry.local.translation_m.mean,
+      psm.all.translation_m.mean, psm.local.translation_m.mean, stats.failed,
+      laser.all.translation_m.mean, laser.local.translation_m.mean, laser_stats.failed);
 
   EXPECT_EQ(psm.unmatched, 0);
   EXPECT_LT(psm.all.translation_m.mean, odometry.all.translation_m.mean);

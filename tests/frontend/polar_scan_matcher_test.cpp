@@ -26,7 +26,8 @@ std::vector<Pose2> RoutePoses(const BuiltinWorld& world, int count) {
   EXPECT_TRUE(Simulate(world, options, &run).ok());
   std::vector<Pose2> poses;
   const size_t stride = std::max<size_t>(1, run.groundtruth.size() / count);
-  for (size_t i = 0; i < run.groundtruth.size(); i += stride) poses.push_back(run.groundtruth[i].pose);
+  for (size_t i = 0; i < run.groundtruth.size(); i += stride)
+    poses.push_back(run.groundtruth[i].pose);
   return poses;
 }
 

@@ -29,8 +29,7 @@ bool RunningUnderCi() {
 }
 
 TemporaryDirectory::TemporaryDirectory() {
-  std::string pattern =
-      (std::filesystem::temp_directory_path() / "hslam-test-XXXXXX").string();
+  std::string pattern = (std::filesystem::temp_directory_path() / "hslam-test-XXXXXX").string();
   char* made = ::mkdtemp(pattern.data());
   if (made == nullptr) throw std::runtime_error("mkdtemp failed");
   path_ = made;
@@ -74,10 +73,9 @@ int RunHslam(const std::string& arguments, std::string* out, std::string* err) {
   const double dxy = std::hypot(actual.x - expected.x, actual.y - expected.y);
   const double dyaw = std::abs(WrapAngle(actual.yaw - expected.yaw));
   if (dxy <= xy_tol_m && dyaw <= yaw_tol_rad) return ::testing::AssertionSuccess();
-  return ::testing::AssertionFailure() << "pose " << actual << " vs expected " << expected
-                                       << ": |dxy| = " << dxy << " m (tol " << xy_tol_m
-                                       << "), |dyaw| = " << dyaw << " rad (tol " << yaw_tol_rad
-                                       << ")";
+  return ::testing::AssertionFailure()
+         << "pose " << actual << " vs expected " << expected << ": |dxy| = " << dxy << " m (tol "
+         << xy_tol_m << "), |dyaw| = " << dyaw << " rad (tol " << yaw_tol_rad << ")";
 }
 
 }  // namespace hslam::testing

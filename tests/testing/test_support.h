@@ -15,11 +15,11 @@ std::string DataDir();
 // CI (CI=true), where it fails: a data test never skips silently in CI.
 // Use as: std::string path; ASSERT_TRUE(RequireDataFile("radish/intel.clf.bz2", &path));
 ::testing::AssertionResult RequireDataFile(const std::string& relative, std::string* path);
-#define HSLAM_REQUIRE_DATA(relative, path_var)                                 \
-  std::string path_var;                                                        \
-  if (!::hslam::testing::RequireDataFile(relative, &path_var)) {               \
+#define HSLAM_REQUIRE_DATA(relative, path_var)                                     \
+  std::string path_var;                                                            \
+  if (!::hslam::testing::RequireDataFile(relative, &path_var)) {                   \
     if (::hslam::testing::RunningUnderCi()) FAIL() << "missing data " << relative; \
-    GTEST_SKIP() << "missing data " << relative;                               \
+    GTEST_SKIP() << "missing data " << relative;                                   \
   }
 bool RunningUnderCi();
 
