@@ -10,6 +10,7 @@ add_library(hslam_core
   file_io.cpp
   odometry_interpolation.cpp
   resource_usage.cpp
+  numeric_table_reader.cpp
   world.cpp
   builtin_worlds.cpp
   simulator.cpp

@@ -10,8 +10,7 @@
 #include <limits>
 #include <memory>
 
-#include "core/line_reader.h"
-#include "core/text_parsing.h"
+#include "core/numeric_table_reader.h"
 #include "evaluation/trajectory_metrics.h"
 
 namespace hslam::evaluation {
@@ -68,31 +67,11 @@ RelationErrorStatistics Summarize(const ErrorSamples& samples) {
 
 Status ReadRelations(const std::string& path, std::vector<Relation>* relations) {
   relations->clear();
-  std::unique_ptr<LineReader> reader;
-  Status status = LineReader::Open(path, &reader);
-  if (!status.ok()) return status;
-  std::string_view line;
-  Tokens tokens;
-  while (reader->Next(&line)) {
-    Tokenize(line, &tokens);
-    if (tokens.empty() || tokens[0][0] == '#') continue;
-    const std::string where = path + ":" + std::to_string(reader->line_number()) + ": ";
-    if (tokens.size() != 8) {
-      return Status::InvalidInput(where + "expected 8 values (t1 t2 x y z roll pitch yaw), got " +
-                                  std::to_string(tokens.size()));
-    }
-    double v[8];
-    for (int i = 0; i < 8; ++i) {
-      if (!ParseFiniteDouble(tokens[i], &v[i])) {
-        return Status::InvalidInput(where + "not a finite number: '" + std::string(tokens[i]) +
-                                    "'");
-      }
-    }
-    relations->push_back({v[0], v[1], Pose2(v[2], v[3], v[7])});
-  }
-  if (!reader->status().ok()) return reader->status();
-  if (relations->empty()) return Status::InvalidInput(path + ": no relations in file");
-  return Status::Ok();
+  return ReadNumericTable(path, 8, "t1 t2 x y z roll pitch yaw", "relations",
+                          [&](const double* v, const std::string&) {
+                            relations->push_back({v[0], v[1], Pose2(v[2], v[3], v[7])});
+                            return Status::Ok();
+                          });
 }
 
 bool RelationMetricOptions::IsValid(std::string* why) const {

@@ -18,6 +18,8 @@ using Value = OccupancyGrid::Value;
 // Cells flagged during one InsertScan carry this bit; valid values stay below it.
 constexpr Value kUpdateMarker = 0x8000;
 constexpr int kGrowMarginTiles = 4;
+// Longest ray, in cells (410 m at 5 cm): bounds the per-scan tile window of InsertScan.
+constexpr int kMaxRangeCells = 8192;
 constexpr double kMaxCellCoordinate = double{1 << 30};
 // A laser farther than this from the world origin is treated as a diverged pose.
 constexpr double kMaxWorldCoordinateM = 1e7;
@@ -59,6 +61,14 @@ Value FreeThresholdValue(double p) {
   return static_cast<Value>(OccupancyGrid::kKnownBit + static_cast<int>(field));
 }
 
+// World coordinate of the lower edge of `cell`. Divides by the cells per metre when that
+// is a whole number (0.05 m → 20), so that the map YAML says -14.35, not -14.350000000000001.
+double CellEdgeM(int cell, double resolution_m) {
+  const double cells_per_m = std::round(1.0 / resolution_m);
+  if (std::abs(cells_per_m * resolution_m - 1.0) < 1e-12) return cell / cells_per_m;
+  return cell * resolution_m;
+}
+
 }  // namespace
 
 bool OccupancyGridOptions::IsValid(std::string* why) const {
@@ -77,8 +87,9 @@ bool OccupancyGridOptions::IsValid(std::string* why) const {
     return fail("hit_log_odds must be > 0 and at most max_log_odds - min_log_odds");
   if (!(miss_log_odds < 0.0 && miss_log_odds >= min_log_odds - max_log_odds))
     return fail("miss_log_odds must be < 0 and at least min_log_odds - max_log_odds");
-  if (!(max_range_m > 0.0 && max_range_m <= 1000.0))
-    return fail("max_range_m must be in (0, 1000] m");
+  if (!(max_range_m > 0.0 && max_range_m <= kMaxRangeCells * resolution_m))
+    return fail("max_range_m must be > 0 and at most " + std::to_string(kMaxRangeCells) +
+                " cells (" + std::to_string(kMaxRangeCells * resolution_m) + " m)");
   if (!(no_return_clear_m >= 0.0)) return fail("no_return_clear_m must be >= 0");
   return true;
 }
@@ -257,6 +268,7 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
   const double step_cos = std::cos(scan.angle_increment_rad);
   const double step_sin = std::sin(scan.angle_increment_rad);
   ray_ends_.clear();
+  CellBox box{origin, origin};  // holds every traced cell: rays are segments from the origin
   for (int i = 0; i < scan.size(); ++i) {
     const double r = scan.ranges_m[i];
     const bool valid = std::isfinite(r) && r > scan.range_min_m;
@@ -266,6 +278,10 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
       const CellIndex end =
           WorldToCell(T_world_laser.x + length_m * dir_x, T_world_laser.y + length_m * dir_y);
       ray_ends_.push_back({end, hit});
+      box.min.x = std::min(box.min.x, end.x);
+      box.min.y = std::min(box.min.y, end.y);
+      box.max.x = std::max(box.max.x, end.x);
+      box.max.y = std::max(box.max.y, end.y);
     }
     const double next_x = dir_x * step_cos - dir_y * step_sin;
     dir_y = dir_x * step_sin + dir_y * step_cos;
@@ -273,12 +289,33 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
   }
   if (ray_ends_.empty()) return;
 
+  // The tiles under the scan's box, fetched (allocated, made unique) at most once per
+  // scan: rays fan out from the origin tile, so the cell loop switches tiles a few times per
+  // ray. IsValid bounds the box to (2·8192 / 64 + 2)² tiles.
+  const int window_x0 = TileOf(box.min.x);
+  const int window_y0 = TileOf(box.min.y);
+  const int window_width = TileOf(box.max.x) - window_x0 + 1;
+  tile_window_.assign(static_cast<std::size_t>(window_width) * (TileOf(box.max.y) - window_y0 + 1),
+                      nullptr);
+  touched_tiles_.clear();
+  const auto fetch_tile = [&](int tile_x, int tile_y) {
+    Tile*& slot = tile_window_[static_cast<std::size_t>(tile_y - window_y0) * window_width +
+                               (tile_x - window_x0)];
+    if (slot == nullptr) {
+      slot = MutableTileOrDiscard(tile_x, tile_y);
+      if (!slot->has_markers) {  // the discard tile may fill several slots
+        slot->has_markers = true;
+        touched_tiles_.push_back(slot);
+      }
+    }
+    return slot->cells;
+  };
+
   // The per-cell update, with all state in locals so it stays in registers. It keeps the
   // tile of the last cell (consecutive cells of a ray mostly share it): one unsigned
   // compare of the offsets from the tile's corner both detects a tile change and gives the
   // index. Hits only raise and misses only lower a value, so each needs one side of the
   // clamp. At ~20 instructions per cell this loop is most of the insertion's cost.
-  touched_tiles_.clear();
   unsigned corner_x = 1u << 31;  // corner cell of the current tile; none yet
   unsigned corner_y = 1u << 31;
   Value* cells = nullptr;
@@ -286,12 +323,7 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
     unsigned ox = static_cast<unsigned>(x) - corner_x;
     unsigned oy = static_cast<unsigned>(y) - corner_y;
     if ((ox | oy) >= static_cast<unsigned>(kTileSize)) {
-      Tile* tile = MutableTileOrDiscard(TileOf(x), TileOf(y));
-      if (!tile->has_markers) {
-        tile->has_markers = true;
-        touched_tiles_.push_back(tile);
-      }
-      cells = tile->cells;
+      cells = fetch_tile(TileOf(x), TileOf(y));
       corner_x = static_cast<unsigned>(TileOf(x) * kTileSize);
       corner_y = static_cast<unsigned>(TileOf(y) * kTileSize);
       ox = static_cast<unsigned>(x) - corner_x;
@@ -323,8 +355,8 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
 
   // Every cell written lies on a segment from the origin to an end, so the box of those
   // points is the box of the written cells.
-  ExtendKnownBounds(origin);
-  for (const RayEnd& end : ray_ends_) ExtendKnownBounds(end.cell);
+  ExtendKnownBounds(box.min);
+  ExtendKnownBounds(box.max);
 }
 
 MapImage OccupancyGrid::ToMapImage(const MapExportOptions& options) const {
@@ -342,7 +374,8 @@ MapImage OccupancyGrid::ToMapImage(const MapExportOptions& options) const {
   if (std::int64_t{box.max.x} - box.min.x >= kMaxMapImageSide ||
       std::int64_t{box.max.y} - box.min.y >= kMaxMapImageSide)
     return map;  // empty image: too large for map_server files
-  map.origin = Pose2(box.min.x * options_.resolution_m, box.min.y * options_.resolution_m, 0.0);
+  map.origin = Pose2(CellEdgeM(box.min.x, options_.resolution_m),
+                     CellEdgeM(box.min.y, options_.resolution_m), 0.0);
   map.image = cv::Mat(box.height(), box.width(), CV_8UC1);
 
   // Thresholds on raw values: known and >= occupied, or known and <= free.

@@ -48,7 +48,7 @@ struct OccupancyGridOptions {
   double min_log_odds = -2.0;
   double max_log_odds = 3.5;
   // Returns farther than this are treated as no-returns, and no ray is traced beyond it:
-  // it bounds the time and memory one (possibly bogus) beam can cost.
+  // it bounds the time and memory one (possibly bogus) beam can cost. At most 8192 cells.
   double max_range_m = 30.0;
   // No-return beams (reading >= range_max, or beyond max_range_m) mark free the first
   // min(this, range_max, max_range_m) metres and set no hit; 0 disables. Capped because
@@ -206,6 +206,7 @@ class OccupancyGrid {
     bool hit;
   };
   std::vector<RayEnd> ray_ends_;
+  std::vector<Tile*> tile_window_;  // the tiles under the scan's box, fetched on first use
   std::vector<Tile*> touched_tiles_;
   std::unique_ptr<Tile> discard_tile_;
 };
