@@ -74,6 +74,26 @@ TEST(MapCommandTest, OdometryMethodWritesAllOutputs) {
     EXPECT_NE(report.find(key), std::string::npos) << key << "\n" << report;
 }
 
+// Same input and options give byte-identical outputs (report.json holds timings and is
+// left out).
+TEST(MapCommandTest, PsmRunsAreDeterministic) {
+  TemporaryDirectory dir;
+  ASSERT_EQ(RunHslam("simulate --world office --seed 4 --out " + dir.File("sim")), 0);
+  for (const char* run : {"a", "b"}) {
+    std::string err;
+    ASSERT_EQ(RunHslam("map " + dir.File("sim/log.clf") + " --method psm --quiet --out " +
+                           dir.File(run),
+                       nullptr, &err),
+              0)
+        << err;
+  }
+  for (const char* name : {"trajectory.tum", "map.pgm", "map.yaml", "map.png"}) {
+    const std::string a = testing::ReadTextFile(dir.File("a/") + name);
+    EXPECT_FALSE(a.empty()) << name;
+    EXPECT_EQ(a, testing::ReadTextFile(dir.File("b/") + name)) << name;
+  }
+}
+
 TEST(MapCommandTest, UnavailableOrUnknownMethodIsAUsageError) {
   TemporaryDirectory dir;
   testing::WriteTextFile(dir.File("log.clf"), CorridorLog(3));
