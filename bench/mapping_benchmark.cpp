@@ -89,15 +89,25 @@ void BM_InsertScan(benchmark::State& state) {
   }
   OccupancyGrid grid;
   for (int k = 0; k < 16; ++k) grid.InsertScan(scans[k], poses[k]);
-  double mean_range = 0.0;
-  for (float r : scans[0].ranges_m) mean_range += r;
+  // Cells traced per scan (as InsertScan does: no-returns clear 5 m), for the cost per cell.
+  double cells = 0.0;
+  for (int j = 0; j < 16; ++j) {
+    const CellIndex origin = grid.WorldToCell(poses[j].x, poses[j].y);
+    for (int i = 0; i < beams; ++i) {
+      const double r = scans[j].IsHit(i) ? scans[j].ranges_m[i] : 5.0;
+      const double angle = poses[j].yaw + scans[j].Bearing(i);
+      const CellIndex end =
+          grid.WorldToCell(poses[j].x + r * std::cos(angle), poses[j].y + r * std::sin(angle));
+      cells += std::max(std::abs(end.x - origin.x), std::abs(end.y - origin.y)) + 1;
+    }
+  }
   std::size_t k = 0;
   for (auto _ : state) {
     grid.InsertScan(scans[k], poses[k], 0.5);
     k = (k + 1) % scans.size();
   }
   state.SetItemsProcessed(state.iterations() * beams);
-  state.counters["mean_range_m"] = mean_range / beams;
+  state.counters["cells_per_scan"] = cells / 16.0;
 }
 BENCHMARK(BM_InsertScan)->Arg(181)->Arg(361)->Arg(1081)->Unit(benchmark::kMicrosecond);
 
