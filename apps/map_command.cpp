@@ -26,8 +26,10 @@ int RunMapCommand(int argc, char** argv) {
   ArgumentParser parser("map", kSummary);
   parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
-  parser.AddOption("--method", "NAME", "odometry or psm (frontend, hybrid: not yet available)",
-                   "odometry");
+  parser.AddOption("--method", "NAME",
+                   "psm or odometry (frontend, hybrid: not yet available; the default becomes "
+                   "hybrid when it lands)",
+                   "psm");
   parser.AddOption("--motion", "MODEL",
                    "odometry (seed matching with wheel odometry) or laser (ignore odometry)",
                    "odometry");

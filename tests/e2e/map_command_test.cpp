@@ -81,10 +81,10 @@ TEST(MapCommandTest, PsmRunsAreDeterministic) {
   ASSERT_EQ(RunHslam("simulate --world office --seed 4 --out " + dir.File("sim")), 0);
   for (const char* run : {"a", "b"}) {
     std::string err;
-    ASSERT_EQ(RunHslam("map " + dir.File("sim/log.clf") + " --method psm --quiet --out " +
-                           dir.File(run),
-                       nullptr, &err),
-              0)
+    ASSERT_EQ(
+        RunHslam("map " + dir.File("sim/log.clf") + " --method psm --quiet --out " + dir.File(run),
+                 nullptr, &err),
+        0)
         << err;
   }
   for (const char* name : {"trajectory.tum", "map.pgm", "map.yaml", "map.png"}) {
@@ -110,7 +110,9 @@ TEST(MapCommandTest, LogWithoutOdometryIsRefusedByTheOdometryMethod) {
       dir.File("log.clf"),
       "RAWLASER1 0 -1.5707963 3.1415926 0.0174533 30 0.01 0 3 1 2 3 0 4.0 host 4.0\n");
   std::string err;
-  EXPECT_EQ(RunHslam("map " + dir.File("log.clf") + " --out " + dir.File("o"), nullptr, &err), 2);
+  EXPECT_EQ(RunHslam("map " + dir.File("log.clf") + " --method odometry --out " + dir.File("o"),
+                     nullptr, &err),
+            2);
   EXPECT_NE(err.find("no odometry"), std::string::npos) << err;
 }
 
