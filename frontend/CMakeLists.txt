@@ -4,6 +4,8 @@ add_library(hslam_frontend
   polar_scan_matcher.cpp
   laser_odometry.cpp
   motion_fusion.cpp
+  motion_model.cpp
+  fused_prediction.cpp
 )
 target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_frontend PUBLIC hslam_core hslam_mapping)
