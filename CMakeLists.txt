@@ -14,7 +14,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 option(HSLAM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(HSLAM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
+option(HSLAM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+if(HSLAM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
