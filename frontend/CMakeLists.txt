@@ -6,6 +6,7 @@ add_library(hslam_frontend
   motion_fusion.cpp
   motion_model.cpp
   fused_prediction.cpp
+  particle_set.cpp
 )
 target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_frontend PUBLIC hslam_core hslam_mapping)

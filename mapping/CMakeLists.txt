@@ -1,5 +1,6 @@
 add_library(hslam_mapping
   occupancy_grid.cpp
+  likelihood_field.cpp
   ray_casting.cpp
   map_io.cpp
   map_image.cpp

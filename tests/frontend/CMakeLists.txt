@@ -4,4 +4,5 @@ hslam_add_test_suite(frontend_tests
   laser_odometry_test.cpp
   motion_model_test.cpp
   fused_prediction_test.cpp
+  particle_set_test.cpp
 )
