@@ -32,14 +32,6 @@ bool FitsField(std::int64_t width, std::int64_t height) {
   return width > 0 && height > 0 && width * height <= LikelihoodField::kMaxCells;
 }
 
-// Exact for resolutions that divide 1 m (cell / 20 rather than cell · 0.05), as the grid
-// computes its image origin.
-double CellEdgeM(int cell, double resolution_m) {
-  const double cells_per_m = std::round(1.0 / resolution_m);
-  if (std::abs(cells_per_m * resolution_m - 1.0) < 1e-12) return cell / cells_per_m;
-  return cell * resolution_m;
-}
-
 }  // namespace
 
 bool LikelihoodFieldOptions::IsValid(std::string* why) const {
@@ -117,7 +109,8 @@ LikelihoodField LikelihoodField::FromGrid(const OccupancyGrid& grid,
       min_x + width > INT_MAX / 2 || min_y + height > INT_MAX / 2)
     return LikelihoodField(options, r, Pose2());
   const int x0 = static_cast<int>(min_x), y0 = static_cast<int>(min_y);
-  LikelihoodField field(options, r, Pose2(CellEdgeM(x0, r), CellEdgeM(y0, r), 0.0));
+  LikelihoodField field(
+      options, r, Pose2(OccupancyGrid::CellEdgeM(x0, r), OccupancyGrid::CellEdgeM(y0, r), 0.0));
 
   // Raw-value threshold: unknown cells never pass it.
   using Value = OccupancyGrid::Value;

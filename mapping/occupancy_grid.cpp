@@ -61,15 +61,13 @@ Value FreeThresholdValue(double p) {
   return static_cast<Value>(OccupancyGrid::kKnownBit + static_cast<int>(field));
 }
 
-// World coordinate of the lower edge of `cell`. Divides by the cells per metre when that
-// is a whole number (0.05 m → 20), so that the map YAML says -14.35, not -14.350000000000001.
-double CellEdgeM(int cell, double resolution_m) {
+}  // namespace
+
+double OccupancyGrid::CellEdgeM(int cell, double resolution_m) {
   const double cells_per_m = std::round(1.0 / resolution_m);
   if (std::abs(cells_per_m * resolution_m - 1.0) < 1e-12) return cell / cells_per_m;
   return cell * resolution_m;
 }
-
-}  // namespace
 
 bool OccupancyGridOptions::IsValid(std::string* why) const {
   const auto fail = [why](const std::string& reason) {

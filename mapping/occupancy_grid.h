@@ -152,6 +152,10 @@ class OccupancyGrid {
   // [tile_x·kTileSize, (tile_x+1)·kTileSize) × … — or nullptr if it was never written.
   // For readers that walk many neighbouring cells (ray casting, distance maps).
   const Value* TileData(int tile_x, int tile_y) const;
+  // World coordinate of the lower (left) edge of `cell`; divides by the cells per metre
+  // when that is a whole number (0.05 m: 20), so a map YAML says -14.35, not
+  // -14.350000000000001.
+  static double CellEdgeM(int cell, double resolution_m);
   static int TileOf(int cell) { return cell >> kTileSizeLog2; }
   static int OffsetInTile(int cell) { return cell & (kTileSize - 1); }
 

@@ -8,61 +8,48 @@
 #include <string>
 #include <vector>
 
+#include "tests/testing/synthetic_room.h"
+
 namespace hslam::mapping {
 namespace {
 
 constexpr double kResolution = 0.05;
 constexpr double kDegree = M_PI / 180.0;
 
-// A square room whose walls lie on cell centres: east x = 2.025 (cell column 40), west
-// x = -1.975 (-40), north y = 1.525 (row 30), south y = -1.475 (-30).
-constexpr double kEast = 2.025, kWest = -1.975, kNorth = 1.525, kSouth = -1.475;
-constexpr int kEastCell = 40, kWestCell = -40, kNorthCell = 30, kSouthCell = -30;
+using testing::kRoomEast;
+using testing::kRoomEastCell;
+using testing::kRoomNorth;
+using testing::kRoomNorthCell;
+using testing::kRoomSouth;
+using testing::kRoomSouthCell;
+using testing::kRoomWest;
+using testing::kRoomWestCell;
+using testing::RoomRange;
 
 void MarkOccupied(OccupancyGrid* grid, int x, int y) { ASSERT_TRUE(grid->Update({x, y}, 3.0)); }
 
 // The room's wall cells occupied; with `free_inside`, its interior cells known free.
 OccupancyGrid RoomGrid(bool free_inside) {
   OccupancyGrid grid;
-  for (int x = kWestCell; x <= kEastCell; ++x) {
-    MarkOccupied(&grid, x, kSouthCell);
-    MarkOccupied(&grid, x, kNorthCell);
+  for (int x = kRoomWestCell; x <= kRoomEastCell; ++x) {
+    MarkOccupied(&grid, x, kRoomSouthCell);
+    MarkOccupied(&grid, x, kRoomNorthCell);
   }
-  for (int y = kSouthCell; y <= kNorthCell; ++y) {
-    MarkOccupied(&grid, kWestCell, y);
-    MarkOccupied(&grid, kEastCell, y);
+  for (int y = kRoomSouthCell; y <= kRoomNorthCell; ++y) {
+    MarkOccupied(&grid, kRoomWestCell, y);
+    MarkOccupied(&grid, kRoomEastCell, y);
   }
   if (free_inside) {
-    for (int y = kSouthCell + 1; y < kNorthCell; ++y)
-      for (int x = kWestCell + 1; x < kEastCell; ++x) grid.Update({x, y}, -2.0);
+    for (int y = kRoomSouthCell + 1; y < kRoomNorthCell; ++y)
+      for (int x = kRoomWestCell + 1; x < kRoomEastCell; ++x) grid.Update({x, y}, -2.0);
   }
   return grid;
-}
-
-// Range from (x, y) along `angle` to the room's walls.
-double RoomRange(double x, double y, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  double t = std::numeric_limits<double>::infinity();
-  if (c > 1e-12) t = std::min(t, (kEast - x) / c);
-  if (c < -1e-12) t = std::min(t, (kWest - x) / c);
-  if (s > 1e-12) t = std::min(t, (kNorth - y) / s);
-  if (s < -1e-12) t = std::min(t, (kSouth - y) / s);
-  return t;
 }
 
 // A 181-beam, 180° scan of the room by a laser mounted at T_robot_laser on a robot at
 // T_world_robot.
 LaserScan RoomScan(const Pose2& T_world_robot, const Pose2& T_robot_laser) {
-  LaserScan scan;
-  scan.angle_min_rad = -M_PI / 2.0;
-  scan.angle_increment_rad = kDegree;
-  scan.range_max_m = 8.0;
-  scan.T_robot_laser = T_robot_laser;
-  const Pose2 laser = T_world_robot * T_robot_laser;
-  for (int i = 0; i < 181; ++i)
-    scan.ranges_m.push_back(
-        static_cast<float>(RoomRange(laser.x, laser.y, laser.yaw + scan.Bearing(i))));
-  return scan;
+  return testing::RoomScan(T_world_robot, T_robot_laser, 181, -M_PI / 2.0, kDegree);
 }
 
 int CountHits(const LaserScan& scan, int stride = 1) {
@@ -222,8 +209,8 @@ TEST(LikelihoodFieldTest, SavedMapGivesTheGridsDistances) {
   const LikelihoodField from_map =
       LikelihoodField::FromMapImage(grid.ToMapImage(export_options), {});
   ASSERT_FALSE(from_map.empty());
-  for (int y = kSouthCell - 25; y <= kNorthCell + 25; y += 3) {
-    for (int x = kWestCell - 25; x <= kEastCell + 25; x += 3) {
+  for (int y = kRoomSouthCell - 25; y <= kRoomNorthCell + 25; y += 3) {
+    for (int x = kRoomWestCell - 25; x <= kRoomEastCell + 25; x += 3) {
       EXPECT_NEAR(from_map.DistanceAt(CellCenter(x, y)), from_grid.DistanceAt(CellCenter(x, y)),
                   kResolution)
           << "cell " << x << ", " << y;

@@ -6,40 +6,27 @@
 #include <cmath>
 #include <limits>
 
+#include "tests/testing/synthetic_room.h"
+
 namespace hslam::mapping {
 namespace {
 
 constexpr double kQuantum = 1.0 / OccupancyGrid::kUnitsPerLogOdds;
 
-// A square room whose walls lie on cell centres (resolution 0.05): east x = 2.025 (cell
-// column 40), west x = -1.975 (-40), north y = 1.525 (row 30), south y = -1.475 (-30).
-constexpr double kEast = 2.025, kWest = -1.975, kNorth = 1.525, kSouth = -1.475;
-constexpr int kEastCell = 40, kWestCell = -40, kNorthCell = 30, kSouthCell = -30;
-
-// Range from (x, y) along `angle` to the room's walls.
-double RoomRange(double x, double y, double angle) {
-  const double c = std::cos(angle), s = std::sin(angle);
-  double t = std::numeric_limits<double>::infinity();
-  if (c > 1e-12) t = std::min(t, (kEast - x) / c);
-  if (c < -1e-12) t = std::min(t, (kWest - x) / c);
-  if (s > 1e-12) t = std::min(t, (kNorth - y) / s);
-  if (s < -1e-12) t = std::min(t, (kSouth - y) / s);
-  return t;
-}
+using testing::kRoomEast;
+using testing::kRoomEastCell;
+using testing::kRoomNorth;
+using testing::kRoomNorthCell;
+using testing::kRoomSouth;
+using testing::kRoomSouthCell;
+using testing::kRoomWest;
+using testing::kRoomWestCell;
+using testing::RoomRange;
 
 // A 360° scan of the room (0.5° spacing) taken by a laser mounted at T_robot_laser on a
 // robot at T_world_robot.
 LaserScan RoomScan(const Pose2& T_world_robot, const Pose2& T_robot_laser = Pose2()) {
-  LaserScan scan;
-  scan.angle_min_rad = -M_PI;
-  scan.angle_increment_rad = M_PI / 360.0;
-  scan.range_max_m = 8.0;
-  scan.T_robot_laser = T_robot_laser;
-  const Pose2 laser = T_world_robot * T_robot_laser;
-  for (int i = 0; i < 720; ++i)
-    scan.ranges_m.push_back(
-        static_cast<float>(RoomRange(laser.x, laser.y, laser.yaw + scan.Bearing(i))));
-  return scan;
+  return testing::RoomScan(T_world_robot, T_robot_laser, 720, -M_PI, M_PI / 360.0);
 }
 
 // One beam along the laser's x axis.
@@ -196,19 +183,19 @@ TEST_F(RoomScanTest, MarksWallsOccupiedAndTheInsideFreeOncePerScan) {
 
   // Every wall cell (corners aside) gets exactly one hit: the hit-first, once-per-scan rule
   // keeps grazing beams from eroding it.
-  for (int y = kSouthCell + 1; y < kNorthCell; ++y) {
-    EXPECT_NEAR(grid.LogOdds({kEastCell, y}), hit_, kQuantum) << "east y=" << y;
-    EXPECT_NEAR(grid.LogOdds({kWestCell, y}), hit_, kQuantum) << "west y=" << y;
+  for (int y = kRoomSouthCell + 1; y < kRoomNorthCell; ++y) {
+    EXPECT_NEAR(grid.LogOdds({kRoomEastCell, y}), hit_, kQuantum) << "east y=" << y;
+    EXPECT_NEAR(grid.LogOdds({kRoomWestCell, y}), hit_, kQuantum) << "west y=" << y;
   }
-  for (int x = kWestCell + 1; x < kEastCell; ++x) {
-    EXPECT_NEAR(grid.LogOdds({x, kNorthCell}), hit_, kQuantum) << "north x=" << x;
-    EXPECT_NEAR(grid.LogOdds({x, kSouthCell}), hit_, kQuantum) << "south x=" << x;
+  for (int x = kRoomWestCell + 1; x < kRoomEastCell; ++x) {
+    EXPECT_NEAR(grid.LogOdds({x, kRoomNorthCell}), hit_, kQuantum) << "north x=" << x;
+    EXPECT_NEAR(grid.LogOdds({x, kRoomSouthCell}), hit_, kQuantum) << "south x=" << x;
   }
   // Inside, within 1.3 m of the laser (beams < 1.2 cm apart there), every cell is
   // traversed and gets exactly one miss, the laser's own cell included.
   int checked = 0;
-  for (int x = kWestCell + 1; x < kEastCell; ++x) {
-    for (int y = kSouthCell + 1; y < kNorthCell; ++y) {
+  for (int x = kRoomWestCell + 1; x < kRoomEastCell; ++x) {
+    for (int y = kRoomSouthCell + 1; y < kRoomNorthCell; ++y) {
       if ((grid.CellCenter({x, y}) - robot_.translation()).norm() > 1.3) continue;
       EXPECT_NEAR(grid.LogOdds({x, y}), miss_, kQuantum) << x << "," << y;
       ++checked;
@@ -217,23 +204,23 @@ TEST_F(RoomScanTest, MarksWallsOccupiedAndTheInsideFreeOncePerScan) {
   EXPECT_GT(checked, 2000);
   EXPECT_NEAR(grid.LogOdds({2, 2}), miss_, kQuantum);
   // The cells straight ahead of the laser up to the east wall.
-  for (int x = 3; x < kEastCell; ++x) EXPECT_NEAR(grid.LogOdds({x, 2}), miss_, kQuantum) << x;
+  for (int x = 3; x < kRoomEastCell; ++x) EXPECT_NEAR(grid.LogOdds({x, 2}), miss_, kQuantum) << x;
   // Nothing behind the walls was seen.
-  EXPECT_FALSE(grid.IsKnown({kEastCell + 1, 2}));
-  EXPECT_FALSE(grid.IsKnown({2, kNorthCell + 1}));
-  EXPECT_FALSE(grid.IsKnown({kWestCell - 1, 0}));
-  EXPECT_FALSE(grid.IsKnown({0, kSouthCell - 1}));
+  EXPECT_FALSE(grid.IsKnown({kRoomEastCell + 1, 2}));
+  EXPECT_FALSE(grid.IsKnown({2, kRoomNorthCell + 1}));
+  EXPECT_FALSE(grid.IsKnown({kRoomWestCell - 1, 0}));
+  EXPECT_FALSE(grid.IsKnown({0, kRoomSouthCell - 1}));
   ASSERT_TRUE(grid.KnownBounds().has_value());
-  EXPECT_EQ(grid.KnownBounds()->min, (CellIndex{kWestCell, kSouthCell}));
-  EXPECT_EQ(grid.KnownBounds()->max, (CellIndex{kEastCell, kNorthCell}));
+  EXPECT_EQ(grid.KnownBounds()->min, (CellIndex{kRoomWestCell, kRoomSouthCell}));
+  EXPECT_EQ(grid.KnownBounds()->max, (CellIndex{kRoomEastCell, kRoomNorthCell}));
 }
 
 TEST_F(RoomScanTest, RepeatedScansClampAtTheLimits) {
   OccupancyGrid grid;
   const LaserScan scan = RoomScan(robot_);
   for (int i = 0; i < 10; ++i) grid.InsertScan(scan, robot_);
-  EXPECT_FLOAT_EQ(grid.LogOdds({kEastCell, 2}), 3.5f);
-  EXPECT_FLOAT_EQ(grid.LogOdds({kWestCell, -5}), 3.5f);
+  EXPECT_FLOAT_EQ(grid.LogOdds({kRoomEastCell, 2}), 3.5f);
+  EXPECT_FLOAT_EQ(grid.LogOdds({kRoomWestCell, -5}), 3.5f);
   EXPECT_FLOAT_EQ(grid.LogOdds({10, 2}), -2.0f);
   EXPECT_FLOAT_EQ(grid.LogOdds({2, 2}), -2.0f);
 }
@@ -242,14 +229,15 @@ TEST_F(RoomScanTest, WeightScalesTheLogOddsUpdate) {
   const LaserScan scan = RoomScan(robot_);
   OccupancyGrid half;
   half.InsertScan(scan, robot_, 0.5);
-  EXPECT_NEAR(half.LogOdds({kEastCell, 2}), 0.5 * hit_, kQuantum);
+  EXPECT_NEAR(half.LogOdds({kRoomEastCell, 2}), 0.5 * hit_, kQuantum);
   EXPECT_NEAR(half.LogOdds({10, 2}), 0.5 * miss_, kQuantum);
   OccupancyGrid full;
   full.InsertScan(scan, robot_, 1.0);
-  EXPECT_NEAR(half.LogOdds({kNorthCell, 3}) * 2.0, full.LogOdds({kNorthCell, 3}), 2 * kQuantum);
+  EXPECT_NEAR(half.LogOdds({kRoomNorthCell, 3}) * 2.0, full.LogOdds({kRoomNorthCell, 3}),
+              2 * kQuantum);
   OccupancyGrid small;
   small.InsertScan(scan, robot_, 0.02);  // a typical normalised weight of 50 particles
-  EXPECT_NEAR(small.LogOdds({kEastCell, 2}), 0.02 * hit_, kQuantum);
+  EXPECT_NEAR(small.LogOdds({kRoomEastCell, 2}), 0.02 * hit_, kQuantum);
 
   OccupancyGrid none;
   none.InsertScan(scan, robot_, 0.0);
@@ -266,13 +254,13 @@ TEST_F(RoomScanTest, UsesTheLaserMountingOnTheRobot) {
   const Pose2 T_robot_laser(0.1, 0.0, -M_PI / 2);
   OccupancyGrid grid;
   grid.InsertScan(RoomScan(robot, T_robot_laser), robot);
-  EXPECT_NEAR(grid.LogOdds({kEastCell, -8}), hit_, kQuantum);
-  EXPECT_NEAR(grid.LogOdds({kWestCell, -8}), hit_, kQuantum);
-  EXPECT_NEAR(grid.LogOdds({20, kNorthCell}), hit_, kQuantum);
+  EXPECT_NEAR(grid.LogOdds({kRoomEastCell, -8}), hit_, kQuantum);
+  EXPECT_NEAR(grid.LogOdds({kRoomWestCell, -8}), hit_, kQuantum);
+  EXPECT_NEAR(grid.LogOdds({20, kRoomNorthCell}), hit_, kQuantum);
   EXPECT_NEAR(grid.LogOdds({20, -8}), miss_, kQuantum);
   EXPECT_NEAR(grid.LogOdds({30, -8}), miss_, kQuantum);
-  EXPECT_EQ(grid.KnownBounds()->min, (CellIndex{kWestCell, kSouthCell}));
-  EXPECT_EQ(grid.KnownBounds()->max, (CellIndex{kEastCell, kNorthCell}));
+  EXPECT_EQ(grid.KnownBounds()->min, (CellIndex{kRoomWestCell, kRoomSouthCell}));
+  EXPECT_EQ(grid.KnownBounds()->max, (CellIndex{kRoomEastCell, kRoomNorthCell}));
 }
 
 TEST(OccupancyGridScanTest, InvalidBeamsAreSkipped) {
@@ -415,13 +403,13 @@ TEST_F(RoomScanTest, ToMapImageOfTheRoom) {
   const LaserScan scan = RoomScan(robot_);
   for (int i = 0; i < 5; ++i) grid.InsertScan(scan, robot_);  // free: 5 · -0.4 → p = 0.12
   const MapImage map = grid.ToMapImage();
-  ASSERT_EQ(map.image.cols, kEastCell - kWestCell + 1);
-  ASSERT_EQ(map.image.rows, kNorthCell - kSouthCell + 1);
+  ASSERT_EQ(map.image.cols, kRoomEastCell - kRoomWestCell + 1);
+  ASSERT_EQ(map.image.rows, kRoomNorthCell - kRoomSouthCell + 1);
   const auto pixel = [&map](int x, int y) {
-    return map.image.at<std::uint8_t>(kNorthCell - y, x - kWestCell);
+    return map.image.at<std::uint8_t>(kRoomNorthCell - y, x - kRoomWestCell);
   };
-  EXPECT_EQ(pixel(kEastCell, 2), 0);
-  EXPECT_EQ(pixel(5, kSouthCell), 0);
+  EXPECT_EQ(pixel(kRoomEastCell, 2), 0);
+  EXPECT_EQ(pixel(5, kRoomSouthCell), 0);
   EXPECT_EQ(pixel(2, 2), 254);
   EXPECT_EQ(pixel(-20, 10), 254);
 }
