@@ -94,9 +94,9 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   bool replace_reference = false;
   const bool usable = last_match_.ok() || last_match_.status == PsmStatus::kNotConverged;
   bool gated = false;
+  // Gates the match, and where the match is blind (a corridor's long axis) decides.
+  const Eigen::Matrix3d guess_information = GuessInformation(guess, odom.has_value());
   if (usable) {
-    // Where the match is blind (a corridor's long axis) the guess decides.
-    const Eigen::Matrix3d guess_information = GuessInformation(guess, odom.has_value());
     // A match far outside the guess's uncertainty is an alias (periodic doors, pilasters),
     // not a measurement: gate it by its Mahalanobis distance from the guess.
     const Eigen::Vector3d innovation(last_match_.T_ref_cur.x - guess.x,
@@ -105,8 +105,8 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     gated = innovation.dot(guess_information * innovation) > options_.gate_chi2;
   }
   if (usable && !gated) {
-    const Pose2 motion = FuseMotions(last_match_.T_ref_cur, last_match_.information, guess,
-                                     GuessInformation(guess, odom.has_value()));
+    const Pose2 motion =
+        FuseMotions(last_match_.T_ref_cur, last_match_.information, guess, guess_information);
     pose = reference_pose_ * motion;
     const double overlap =
         current_.valid_count > 0 ? double(last_match_.associated) / current_.valid_count : 0.0;
