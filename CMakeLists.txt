@@ -23,6 +23,19 @@ if(HSLAM_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# libFuzzer targets (fuzz/, run by fuzz/run_fuzzers.sh): every library instrumented for
+# coverage and checked by ASan + UBSan; clang only.
+option(HSLAM_FUZZ "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+if(HSLAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HSLAM_FUZZ=ON needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}: "
+                        "configure a fresh build directory with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
 find_package(BZip2 REQUIRED)
@@ -62,4 +75,8 @@ endif()
 if(HSLAM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(HSLAM_FUZZ)
+  add_subdirectory(fuzz)
 endif()

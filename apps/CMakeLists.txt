@@ -5,10 +5,15 @@ add_library(hslam_apps
   simulate_command.cpp
   map_command.cpp
   run_outputs.cpp
+  interrupt.cpp
   evaluate_command.cpp
+  compare_command.cpp
+  localize_command.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_evaluation)
+# compare reads the runs' report.json (JSON is YAML) with yaml-cpp.
+target_link_libraries(hslam_apps PRIVATE ${HSLAM_YAML_TARGET})
 
 add_executable(hslam hslam_main.cpp)
 target_link_libraries(hslam PRIVATE hslam_apps)

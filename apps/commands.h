@@ -12,6 +12,8 @@ int RunInfoCommand(int argc, char** argv);
 int RunSimulateCommand(int argc, char** argv);
 int RunMapCommand(int argc, char** argv);
 int RunEvaluateCommand(int argc, char** argv);
+int RunCompareCommand(int argc, char** argv);
+int RunLocalizeCommand(int argc, char** argv);
 
 // Prints the status' reason on stderr and maps it to an exit code (0, 1 or 2).
 int ExitCodeFor(const Status& status);

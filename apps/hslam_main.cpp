@@ -19,6 +19,10 @@ constexpr const char* kUsage =
     "  map LOG --out DIR        build a trajectory and an occupancy grid map from a log\n"
     "  evaluate --trajectory T (--relations R | --groundtruth G)\n"
     "                           score a trajectory (relation metric, ATE, RPE)\n"
+    "  compare LOG (--relations R | --groundtruth G) --methods LIST --out DIR\n"
+    "                           run several methods, tabulate and plot their errors\n"
+    "  localize LOG --map MAP.yaml --out DIR (--initial X,Y,THETA | --global)\n"
+    "                           Monte Carlo localization in a saved map\n"
     "\n"
     "'hslam COMMAND --help' describes each command's options.\n";
 
@@ -44,6 +48,8 @@ int main(int argc, char** argv) {
     if (command == "simulate") return RunSimulateCommand(argc, argv);
     if (command == "map") return RunMapCommand(argc, argv);
     if (command == "evaluate") return RunEvaluateCommand(argc, argv);
+    if (command == "compare") return RunCompareCommand(argc, argv);
+    if (command == "localize") return RunLocalizeCommand(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "hslam " << command << ": internal error: " << e.what() << "\n";
     return 1;

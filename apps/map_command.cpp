@@ -1,11 +1,17 @@
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <string>
 
 #include "apps/commands.h"
+#include "apps/interrupt.h"
 #include "apps/run_outputs.h"
 #include "core/carmen_reader.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
+#include "frontend/fastslam.h"
+#include "frontend/fastslam_runner.h"
 #include "frontend/laser_odometry.h"
 #include "mapping/trajectory_map_builder.h"
 
@@ -17,8 +23,9 @@ constexpr const char* kSummary =
     "log. Writes DIR/trajectory.tum, DIR/map.pgm + DIR/map.yaml (map_server), DIR/map.png\n"
     "(the trajectory on the map) and DIR/report.json.\n"
     "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
-    "seeded by wheel odometry, or by a constant-velocity guess with --motion laser).\n"
-    "frontend and hybrid are being built and are refused until they land.";
+    "seeded by wheel odometry, or by a constant-velocity guess with --motion laser),\n"
+    "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map).\n"
+    "hybrid is being built and is refused until it lands.";
 
 }  // namespace
 
@@ -27,12 +34,19 @@ int RunMapCommand(int argc, char** argv) {
   parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddOption("--method", "NAME",
-                   "psm or odometry (frontend, hybrid: not yet available; the default becomes "
+                   "frontend, psm or odometry (hybrid: not yet available; the default becomes "
                    "hybrid when it lands)",
                    "psm");
   parser.AddOption("--motion", "MODEL",
-                   "odometry (seed matching with wheel odometry) or laser (ignore odometry)",
+                   "odometry (wheel odometry with PSM), laser (ignore odometry), imu-velocity or "
+                   "imu-psm (IMU + laser; frontend only)",
                    "odometry");
+  parser.AddOption("--particles", "N", "particles of the frontend filter", "50");
+  parser.AddOption("--map-mode", "MODE",
+                   "weighted (one particle-weighted grid, Eq. 2) or per-particle (frontend)",
+                   "weighted");
+  parser.AddOption("--measurement", "MODEL",
+                   "energy (Eq. 2) or likelihood-field particle weights (frontend)", "energy");
   parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
   parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
   parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
@@ -41,17 +55,31 @@ int RunMapCommand(int argc, char** argv) {
 
   const Stopwatch wall;
   const std::string method = parser.Get("--method");
-  if (method != "odometry" && method != "psm") {
-    if (method == "frontend" || method == "hybrid")
+  if (method != "odometry" && method != "psm" && method != "frontend") {
+    if (method == "hybrid")
       return ExitCodeFor(Status::InvalidInput("hslam map: --method " + method +
                                               " is not available in this version yet"));
     return ExitCodeFor(Status::InvalidInput("hslam map: unknown --method '" + method +
                                             "' (odometry, psm, frontend, hybrid)"));
   }
   const std::string motion = parser.Get("--motion");
-  if (motion != "odometry" && motion != "laser")
+  frontend::FastSlamOptions filter_options;
+  if (!frontend::ParseMotionSource(motion, &filter_options.motion))
+    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --motion '" + motion +
+                                            "' (odometry, laser, imu-velocity, imu-psm)"));
+  if (method != "frontend" && motion != "odometry" && motion != "laser")
     return ExitCodeFor(
-        Status::InvalidInput("hslam map: unknown --motion '" + motion + "' (odometry, laser)"));
+        Status::InvalidInput("hslam map: --motion " + motion + " needs --method frontend"));
+  if (!frontend::ParseMapMode(parser.Get("--map-mode"), &filter_options.map_mode))
+    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --map-mode '" +
+                                            parser.Get("--map-mode") +
+                                            "' (weighted, per-particle)"));
+  if (!frontend::ParseMeasurementModel(parser.Get("--measurement"), &filter_options.measurement))
+    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --measurement '" +
+                                            parser.Get("--measurement") +
+                                            "' (energy, likelihood-field)"));
+  if (Status s = parser.GetInt("--particles", &filter_options.particles.count); !s.ok())
+    return ExitCodeFor(s);
   if (method == "odometry" && motion != "odometry")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));
@@ -62,7 +90,13 @@ int RunMapCommand(int argc, char** argv) {
   if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return ExitCodeFor(s);
   if (std::string why; !grid_options.IsValid(&why))
     return ExitCodeFor(Status::InvalidInput("hslam map: " + why));
+  filter_options.grid = grid_options;
+  filter_options.seed = static_cast<std::uint64_t>(seed);
+  if (std::string why; !filter_options.IsValid(&why))
+    return ExitCodeFor(Status::InvalidInput("hslam map: " + why));
 
+  // From here on Ctrl-C stops the run and writes what it has, marked partial.
+  const InterruptFlag interrupt;
   CarmenReaderOptions reader_options;
   reader_options.strict = parser.Has("--strict");
   SensorLog log;
@@ -78,12 +112,20 @@ int RunMapCommand(int argc, char** argv) {
     return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
   std::vector<double> method_ms;
   frontend::LaserOdometryStats psm_stats;
+  std::unique_ptr<frontend::FastSlam> filter;
   Trajectory trajectory;
   if (method == "odometry") {
     trajectory = OdometryAtScans(log);
     if (trajectory.empty())
       return ExitCodeFor(Status::InvalidInput(
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
+  } else if (method == "frontend") {
+    filter = std::make_unique<frontend::FastSlam>(filter_options);
+    if (Status s = frontend::RunFastSlam(log, frontend::LaserOdometryOptions{}, filter.get(),
+                                         &method_ms, interrupt.flag());
+        !s.ok())
+      return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+    trajectory = filter->BestTrajectory();
   } else {
     const bool use_odometry = motion == "odometry";
     if (use_odometry && log.odometry.empty())
@@ -91,11 +133,17 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
     frontend::LaserOdometryOptions options;
     options.use_odometry = use_odometry;
-    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms);
+    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms, interrupt.flag());
   }
+  const bool partial = interrupt.raised();
+  // An interrupted run maps the scans it placed.
+  const std::vector<const LaserScan*> mapped_scans(
+      scans.begin(), scans.begin() + std::min(scans.size(), trajectory.size()));
   std::vector<double> insert_ms;
-  const mapping::OccupancyGrid grid =
-      mapping::BuildMapFromTrajectory(scans, trajectory, grid_options, &insert_ms);
+  mapping::OccupancyGrid grid =
+      filter != nullptr
+          ? filter->BestMap().Clone()
+          : mapping::BuildMapFromTrajectory(mapped_scans, trajectory, grid_options, &insert_ms);
 
   RunReport report;
   report.log_path = log_path;
@@ -103,7 +151,8 @@ int RunMapCommand(int argc, char** argv) {
   report.motion = motion;
   report.seed = static_cast<unsigned long long>(seed);
   report.scans_read = static_cast<int>(scans.size());
-  report.scans_processed = static_cast<int>(scans.size());
+  report.scans_processed = static_cast<int>(trajectory.size());
+  report.partial = partial;
   report.skipped_lines = log.skipped_lines;
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
@@ -112,11 +161,32 @@ int RunMapCommand(int argc, char** argv) {
                               {"failed", psm_stats.failed},
                               {"gated", psm_stats.gated},
                               {"corridor_scans", psm_stats.corridor_scans},
-                              {"reference_updates", psm_stats.reference_updates}};
+                              {"reference_updates", psm_stats.reference_updates},
+                              {"odometry_overruled", psm_stats.odometry_overruled}};
+  }
+  if (filter != nullptr) {
+    const frontend::FastSlamStats& stats = filter->stats();
+    report.particles = filter_options.particles.count;
+    report.resamplings = stats.resamplings;
+    report.method_counters = {{"updates", stats.updates},
+                              {"resamplings", stats.resamplings},
+                              {"weight_collapses", stats.collapses},
+                              {"low_weight_updates", stats.low_weight_updates},
+                              {"refinements", stats.refinements},
+                              {"refinements_converged", stats.refined}};
+    report.effective_sample_size = SummarizeValues(stats.effective_sample_sizes);
+    report.map_mode = frontend::MapModeName(filter_options.map_mode);
+    report.measurement = frontend::MeasurementModelName(filter_options.measurement);
   }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");
   if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
+  if (partial) {
+    std::fprintf(stderr,
+                 "hslam map: interrupted after %d of %d scans; wrote partial outputs to %s\n",
+                 report.scans_processed, report.scans_read, out.c_str());
+    return kInterruptedExitCode;
+  }
   if (!quiet) {
     std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",
                 log_path.c_str(), report.scans_processed, report.log_duration_s, method.c_str(),

@@ -1,5 +1,8 @@
 #include "apps/run_outputs.h"
 
+#include <algorithm>
+#include <numeric>
+
 #include "core/file_io.h"
 #include "core/json_writer.h"
 #include "mapping/map_image.h"
@@ -37,6 +40,18 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.Key("rejected").Value(report.loop_closures_rejected);
   json.EndObject();
   json.Key("resamplings").Value(report.resamplings);
+  if (!report.map_mode.empty()) json.Key("map_mode").Value(report.map_mode);
+  if (!report.measurement.empty()) json.Key("measurement").Value(report.measurement);
+  if (report.effective_sample_size.count > 0) {
+    const ValueSummary& neff = report.effective_sample_size;
+    json.Key("effective_sample_size").BeginObject();
+    json.Key("updates").Value(neff.count);
+    json.Key("mean").Value(neff.mean);
+    json.Key("median").Value(neff.median);
+    json.Key("min").Value(neff.min);
+    json.Key("max").Value(neff.max);
+    json.EndObject();
+  }
   json.Key("method_counters").BeginObject();
   for (const auto& [name, value] : report.method_counters) json.Key(name).Value(value);
   json.EndObject();
@@ -52,6 +67,19 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
 }
 
 }  // namespace
+
+ValueSummary SummarizeValues(std::vector<double> values) {
+  ValueSummary summary;
+  if (values.empty()) return summary;
+  summary.count = static_cast<int>(values.size());
+  summary.mean = std::accumulate(values.begin(), values.end(), 0.0) / summary.count;
+  const auto [min_it, max_it] = std::minmax_element(values.begin(), values.end());
+  summary.min = *min_it;
+  summary.max = *max_it;
+  std::nth_element(values.begin(), values.begin() + summary.count / 2, values.end());
+  summary.median = values[summary.count / 2];
+  return summary;
+}
 
 Status WriteRunOutputs(const std::string& dir, const Trajectory& trajectory,
                        const mapping::OccupancyGrid& grid, const RunReport& report) {

@@ -12,6 +12,16 @@
 
 namespace hslam::apps {
 
+// count, mean, median, min and max of a series (e.g. N_eff per filter update).
+struct ValueSummary {
+  int count = 0;
+  double mean = 0.0;
+  double median = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+ValueSummary SummarizeValues(std::vector<double> values);
+
 // What a mapping run reports in report.json (SPEC §3), whatever the method.
 struct RunReport {
   std::string log_path;
@@ -29,6 +39,10 @@ struct RunReport {
   int loop_closures_accepted = 0;
   int loop_closures_rejected = 0;
   int resamplings = 0;
+  // Particle filter runs: the map mode and measurement model, N_eff after each update.
+  std::string map_mode;
+  std::string measurement;
+  ValueSummary effective_sample_size;
   bool partial = false;
   // Method-specific counters (e.g. psm: matched, failed, corridor scans), in order.
   std::vector<std::pair<std::string, double>> method_counters;

@@ -5,3 +5,6 @@ target_link_libraries(mapping_benchmark PRIVATE hslam_mapping benchmark::benchma
 
 add_executable(psm_benchmark psm_benchmark.cpp)
 target_link_libraries(psm_benchmark PRIVATE hslam_frontend benchmark::benchmark)
+
+add_executable(fastslam_benchmark fastslam_benchmark.cpp)
+target_link_libraries(fastslam_benchmark PRIVATE hslam_frontend benchmark::benchmark)

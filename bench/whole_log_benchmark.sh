@@ -3,13 +3,16 @@
 # wall time, ms per scan, real-time factor, peak RSS and the relation errors, so speed
 # and accuracy are read together.
 #   bench/whole_log_benchmark.sh [LOGS...]          (default: intel aces fr079)
-#   METHODS="odometry psm" MOTIONS="odometry laser" bench/whole_log_benchmark.sh intel
+#   METHODS="odometry psm frontend" MOTIONS="odometry laser" bench/whole_log_benchmark.sh intel
+#   VARIANTS="weighted:energy per-particle:energy weighted:likelihood-field" sets the
+#   frontend's map modes and measurement models (default: weighted:energy).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 data=${HSLAM_DATA_DIR:-../shared/data}/radish
 hslam=build/bin/hslam
 out=${OUT:-out/bench}
-methods=${METHODS:-"odometry psm"}
+methods=${METHODS:-"odometry psm frontend"}
+variants=${VARIANTS:-"weighted:energy"}
 motions=${MOTIONS:-"odometry laser"}
 logs=("$@")
 mkdir -p "$out"
@@ -19,15 +22,26 @@ json_number() {  # json_number FILE KEY: the first number after "KEY":
   grep -o "\"$2\": [-0-9.e+]*" "$1" | head -1 | sed 's/.*: //'
 }
 
-printf "%-6s %-9s %-9s %8s %9s %9s %8s %9s | %-22s %-22s\n" log method motion "wall s" \
+printf "%-6s %-14s %-9s %8s %9s %9s %8s %9s | %-22s %-22s\n" log method motion "wall s" \
   "ms/scan" "max ms" "RTF" "RSS MiB" "all: trans m / rot deg" "local: trans m / rot deg"
 for log in "${logs[@]}"; do
   for method in $methods; do
     for motion in $motions; do
       [[ $method == odometry && $motion != odometry ]] && continue
-      dir=$out/$log-$method-$motion
+      method_variants=(none)
+      [[ $method == frontend ]] && read -r -a method_variants <<<"$variants"
+      for variant in "${method_variants[@]}"; do
+      name=$method
+      extra=()
+      if [[ $variant != none ]]; then
+        extra=(--map-mode "${variant%%:*}" --measurement "${variant##*:}")
+        name=$method:${variant%%:*}:${variant##*:}
+        name=${name/weighted:energy/w:e}; name=${name/per-particle/pp}; name=${name/likelihood-field/lf}
+        name=${name/weighted/w}; name=${name/energy/e}
+      fi
+      dir=$out/$log-${name//:/-}-$motion
       /usr/bin/time -f "%e %M" -o "$dir.time" "$hslam" map "$data/$log.clf.bz2" \
-        --method "$method" --motion "$motion" --out "$dir" --quiet
+        --method "$method" --motion "$motion" --out "$dir" --quiet "${extra[@]}"
       read -r wall rss_kib <"$dir.time"
       report=$dir/report.json
       mean=$(grep -A1 '"ms_per_scan"' "$report" | tail -1 | sed 's/.*: //; s/,//')
@@ -37,8 +51,9 @@ for log in "${logs[@]}"; do
         --relations "$data/$log.relations")
       all=$(echo "$evaluation" | awk '/^all:/ {print $3 " / " $8}')
       local_=$(echo "$evaluation" | awk '/^local/ {print $6 " / " $11}')
-      printf "%-6s %-9s %-9s %8.2f %9.3f %9.2f %8.0f %9.0f | %-22s %-22s\n" "$log" "$method" \
+      printf "%-6s %-14s %-9s %8.2f %9.3f %9.2f %8.0f %9.0f | %-22s %-22s\n" "$log" "$name" \
         "$motion" "$wall" "$mean" "$max" "$rtf" "$((rss_kib / 1024))" "$all" "$local_"
+      done
     done
   done
 done

@@ -12,6 +12,7 @@
 #include "core/carmen_reader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <limits>
 #include <memory>
 #include <set>
@@ -35,9 +36,32 @@ void SetLegacyLaserGeometry(int beams, LaserScan* scan) {
   scan->angle_increment_rad = (beams % 2 == 1) ? M_PI / (beams - 1) : M_PI / beams;
 }
 
+// Ranges are stored as float: a reading beyond float's range, or one that rounds to zero,
+// is as invalid as NaN or a negative one (it would otherwise become inf or 0).
 float ToRange(double value) {
-  if (!std::isfinite(value) || value <= 0.0) return std::numeric_limits<float>::quiet_NaN();
-  return static_cast<float>(value);
+  constexpr float kInvalid = std::numeric_limits<float>::quiet_NaN();
+  if (!std::isfinite(value) || value <= 0.0 || value > std::numeric_limits<float>::max())
+    return kInvalid;
+  const float range = static_cast<float>(value);
+  return range > 0.0f ? range : kInvalid;
+}
+
+// `text` with each control character shown as \xNN: a token quoted in a warning may hold
+// a carriage return or a NUL, and a warning must stay one line.
+std::string Printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+      continue;
+    }
+    char escaped[8];
+    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
+    out += escaped;
+  }
+  return out;
 }
 
 class LineParser {
@@ -125,6 +149,8 @@ class LineParser {
   bool ParseLegacyLaser(int sensor_id, std::string* why) {
     int beams = 0;
     if (!BeamCount(1, &beams, why)) return false;
+    // One beam spans no sweep: its bearing would be -90 degrees + 0 * inf.
+    if (beams < 2) return Fail(why, "a FLASER/RLASER sweep needs at least 2 beams");
     LaserScan scan;
     scan.sensor_id = sensor_id;
     SetLegacyLaserGeometry(beams, &scan);
@@ -147,6 +173,8 @@ class LineParser {
     if (!BeamCount(8, &beams, why) || !Ranges(9, beams, scan, why)) return false;
     if (!(config[3] > 0.0) || !(config[4] > 0.0))
       return Fail(why, "angular resolution and maximum range must be positive");
+    if (!std::isfinite(config[1] + (beams - 1) * config[3]))
+      return Fail(why, "start angle + (beams - 1) x resolution is not a finite bearing");
     scan->sensor_id = sensor_id;
     scan->angle_min_rad = config[1];
     scan->angle_increment_rad = config[3];
@@ -171,6 +199,8 @@ class LineParser {
     const Pose2 laser(v[0], v[1], v[2]);
     const Pose2 robot(v[3], v[4], v[5]);
     scan.T_robot_laser = Between(robot, laser);
+    if (!std::isfinite(scan.T_robot_laser.x) || !std::isfinite(scan.T_robot_laser.y))
+      return Fail(why, "the laser and robot poses are too far apart to give a mounting");
     scan.odom_pose = robot;
     log_->scans.push_back(std::move(scan));
     return true;
@@ -276,7 +306,8 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
       ++log->message_counts[std::string(type)];
       continue;
     }
-    const std::string message = path + ":" + std::to_string(reader->line_number()) + ": " + why;
+    const std::string message =
+        path + ":" + std::to_string(reader->line_number()) + ": " + Printable(why);
     if (options.strict) return Status::InvalidInput(message);
     ++log->skipped_lines;
     if (static_cast<int>(log->warnings.size()) < options.max_kept_warnings)

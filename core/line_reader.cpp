@@ -21,6 +21,10 @@ class LineReader::Source {
 namespace {
 
 constexpr size_t kChunkSize = 1 << 16;
+// The longest line accepted. A whole line is buffered, so without a bound a few KB of
+// bzip2 (or a binary file without newlines) could make it claim gigabytes; the longest
+// real CARMEN line (100 000 beams and remissions) is a few MB.
+constexpr size_t kMaxLineBytes = size_t{32} << 20;
 
 class PlainSource : public LineReader::Source {
  public:
@@ -171,7 +175,16 @@ bool LineReader::Refill() {
     end_ -= begin_;
     begin_ = 0;
   }
-  if (end_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+  if (end_ == buffer_.size()) {
+    if (buffer_.size() >= kMaxLineBytes) {
+      status_ = Status::InvalidInput(path_ + ":" + std::to_string(line_number_ + 1) +
+                                     ": line longer than " + std::to_string(kMaxLineBytes >> 20) +
+                                     " MiB (not a text file?)");
+      eof_ = true;
+      return false;
+    }
+    buffer_.resize(buffer_.size() * 2);
+  }
   std::string error;
   const long n = source_->Read(buffer_.data() + end_, buffer_.size() - end_, &error);
   if (n < 0) {

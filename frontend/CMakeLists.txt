@@ -7,6 +7,12 @@ add_library(hslam_frontend
   motion_model.cpp
   fused_prediction.cpp
   particle_set.cpp
+  monte_carlo_localization_options.cpp
+  monte_carlo_localization.cpp
+  scan_to_map_matcher.cpp
+  imu_integrator.cpp
+  fastslam.cpp
+  fastslam_runner.cpp
 )
 target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_frontend PUBLIC hslam_core hslam_mapping)

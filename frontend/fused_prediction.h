@@ -37,10 +37,13 @@ struct FusedPredictionOptions {
   double odometry_sigma_rad_per_metre = 0.1;
   // ... growth of the heading sigma per radian turned.
   double odometry_sigma_rad_per_rad = 0.1;
-  // The paper's condition 1: a sum of unnormalised particle weights (Eq. 2, w_p =
+  // The paper's condition 1: a mean unnormalised particle weight (Eq. 2, w_p =
   // exp(-c E), 1 for a perfect particle) below this means all particles lost track, and
-  // the prediction trusts odometry alone. The filter tests it with IsLowWeightSum.
-  double low_weight_sum_threshold = 1e-3;
+  // the prediction trusts odometry alone. The filter tests it with IsLowWeightSum. 1e-6 is
+  // E > 0.14 m at c = 100: a scan that fits nowhere. At 1e-3 (E > 0.07 m) clutter alone
+  // triggered it on a third of intel's updates and the odometry-only predictions it
+  // forced broke the map (relation error 0.14 m instead of 0.038 m).
+  double low_weight_sum_threshold = 1e-6;
 
   // True when the options are usable; otherwise false with the reason in *why.
   bool IsValid(std::string* why) const;

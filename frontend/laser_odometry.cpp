@@ -26,6 +26,10 @@ bool LaserOdometryOptions::IsValid(std::string* why) const {
     if (why) *why = "laser odometry: odometry sigmas must be positive";
     return false;
   }
+  if (!(odometry_glitch_m > 0.0) || !(odometry_glitch_rad > 0.0)) {
+    if (why) *why = "laser odometry: odometry glitch thresholds must be positive";
+    return false;
+  }
   if (!(gate_chi2 > 0.0) || !(max_speed_mps > 0.0) || !(max_yaw_rate_radps > 0.0)) {
     if (why) *why = "laser odometry: gate and speed caps must be positive";
     return false;
@@ -51,6 +55,21 @@ LaserOdometry::LaserOdometry(const LaserOdometryOptions& options)
   }
 }
 
+std::optional<Pose2> LaserOdometry::ConstantVelocityPose(double time_s) const {
+  if (poses_seen_ < 2 || !(last_time_s_ > previous_time_s_)) return std::nullopt;
+  const Pose2 velocity_step = Between(previous_pose_, last_pose_);
+  const double ratio = (time_s - last_time_s_) / (last_time_s_ - previous_time_s_);
+  const double r = std::clamp(ratio, 0.0, 3.0);
+  const double dt = std::max(time_s - last_time_s_, 1e-3);
+  // A diverged estimate must not feed itself: cap the extrapolated speeds.
+  const double speed_scale =
+      std::min(1.0, options_.max_speed_mps * dt / std::max(r * velocity_step.Norm(), 1e-9));
+  const double turn_scale = std::min(
+      1.0, options_.max_yaw_rate_radps * dt / std::max(r * std::abs(velocity_step.yaw), 1e-9));
+  return last_pose_ * Pose2(r * speed_scale * velocity_step.x, r * speed_scale * velocity_step.y,
+                            r * turn_scale * velocity_step.yaw);
+}
+
 Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& odometry) {
   ++stats_.scans;
   const std::optional<Pose2> odom = options_.use_odometry ? odometry : std::nullopt;
@@ -67,35 +86,52 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   }
 
   // The guess: odometry's motion since the reference, else constant velocity.
+  const std::optional<Pose2> extrapolated = ConstantVelocityPose(scan.time_s);
   Pose2 predicted;
+  bool from_odometry = false;
   if (odom && reference_odometry_) {
     predicted = reference_pose_ * Between(*reference_odometry_, *odom);
-  } else if (poses_seen_ >= 2 && last_time_s_ > previous_time_s_) {
-    const Pose2 velocity_step = Between(previous_pose_, last_pose_);
-    const double ratio = (scan.time_s - last_time_s_) / (last_time_s_ - previous_time_s_);
-    const double r = std::clamp(ratio, 0.0, 3.0);
-    const double dt = std::max(scan.time_s - last_time_s_, 1e-3);
-    // A diverged estimate must not feed itself: cap the extrapolated speeds.
-    const double speed_scale =
-        std::min(1.0, options_.max_speed_mps * dt / std::max(r * velocity_step.Norm(), 1e-9));
-    const double turn_scale = std::min(
-        1.0, options_.max_yaw_rate_radps * dt / std::max(r * std::abs(velocity_step.yaw), 1e-9));
-    predicted =
-        last_pose_ * Pose2(r * speed_scale * velocity_step.x, r * speed_scale * velocity_step.y,
-                           r * turn_scale * velocity_step.yaw);
+    from_odometry = true;
   } else {
-    predicted = last_pose_;
+    predicted = extrapolated.value_or(last_pose_);
   }
-  const Pose2 guess = Between(reference_pose_, predicted);
+  Pose2 guess = Between(reference_pose_, predicted);
 
   matcher_.Prepare(scan, &current_);
   last_match_ = matcher_.Match(reference_, current_, guess);
+  // Wheel odometry jumps (slip, a bumped caster, logging glitches: fr079 has metre-sized
+  // ones): when it disagrees with the constant-velocity extrapolation, match from that too
+  // and keep the better fit; the scan is then placed without odometry.
+  // Only over short gaps: after a logging gap the extrapolation means nothing (aces has a
+  // 3 s gap in the middle of a turn).
+  if (from_odometry && extrapolated &&
+      scan.time_s - last_time_s_ <= options_.odometry_glitch_max_gap_s) {
+    const Pose2 disagreement = Between(predicted, *extrapolated);
+    // Wheel odometry's heading rarely jumps; a large heading disagreement more likely
+    // means the extrapolation is wrong (a turn starting), so it never overrules.
+    if (disagreement.Norm() > options_.odometry_glitch_m &&
+        std::abs(disagreement.yaw) <= options_.odometry_glitch_rad) {
+      const Pose2 alternative_guess = Between(reference_pose_, *extrapolated);
+      const PsmResult alternative = matcher_.Match(reference_, current_, alternative_guess);
+      // Only a clearly better fit overrules odometry: in a symmetric room a wrong match
+      // can fit about as well as the right one.
+      if (alternative.ok() &&
+          (!last_match_.ok() ||
+           alternative.error_m < options_.odometry_overrule_ratio * last_match_.error_m)) {
+        last_match_ = alternative;
+        predicted = *extrapolated;
+        guess = alternative_guess;
+        from_odometry = false;
+        ++stats_.odometry_overruled;
+      }
+    }
+  }
   Pose2 pose;
   bool replace_reference = false;
   const bool usable = last_match_.ok() || last_match_.status == PsmStatus::kNotConverged;
   bool gated = false;
   // Gates the match, and where the match is blind (a corridor's long axis) decides.
-  const Eigen::Matrix3d guess_information = GuessInformation(guess, odom.has_value());
+  const Eigen::Matrix3d guess_information = GuessInformation(guess, from_odometry);
   if (usable) {
     // A match far outside the guess's uncertainty is an alias (periodic doors, pilasters),
     // not a measurement: gate it by its Mahalanobis distance from the guess.
@@ -136,7 +172,8 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
 }
 
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, std::vector<double>* scan_ms) {
+                            LaserOdometryStats* stats, std::vector<double>* scan_ms,
+                            const std::atomic<bool>* stop) {
   LaserOdometry odometry(options);
   const Trajectory wheel = OdometryAtScans(log);  // empty without odometry
   Trajectory trajectory;
@@ -144,6 +181,7 @@ Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& op
   if (scan_ms != nullptr) scan_ms->reserve(log.scans.size());
   size_t index = 0;
   for (const LaserScan& scan : log.scans) {
+    if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     if (scan.sensor_id != 0) continue;
     const Stopwatch stopwatch;
     std::optional<Pose2> wheel_pose;

@@ -1,7 +1,9 @@
 #ifndef HSLAM_FRONTEND_LASER_ODOMETRY_H_
 #define HSLAM_FRONTEND_LASER_ODOMETRY_H_
 
+#include <atomic>
 #include <optional>
+#include <vector>
 
 #include "core/pose2.h"
 #include "core/sensor_data.h"
@@ -35,6 +37,17 @@ struct LaserOdometryOptions {
   // Gaussian, and a tighter gate on the radish logs rejects good matches (fr079: 68
   // rejected at 10 sigma, local error 0.039 m instead of 0.032 m).
   double gate_chi2 = 400.0;
+  // Odometry whose position differs from the constant-velocity extrapolation by more
+  // than odometry_glitch_m, while their headings agree within odometry_glitch_rad, is
+  // suspect (a translation jump): the scan is also matched from the extrapolation and
+  // the better-fitting match is kept.
+  double odometry_glitch_m = 0.25;
+  double odometry_glitch_rad = 0.25;
+  // ... and its match replaces the odometry-seeded one only if that failed or if its
+  // e_psm is below this share of the odometry-seeded match's.
+  double odometry_overrule_ratio = 0.5;
+  // The check runs only when the previous scan is at most this old (seconds).
+  double odometry_glitch_max_gap_s = 0.5;
   // Caps of the constant-velocity extrapolation.
   double max_speed_mps = 2.0;
   double max_yaw_rate_radps = 3.0;
@@ -48,6 +61,7 @@ struct LaserOdometryStats {
   int failed = 0;   // scans placed by the guess alone
   int gated = 0;    // of those, matches rejected as too far from the guess
   int reference_updates = 0;
+  int odometry_overruled = 0;  // scans placed by the constant-velocity match instead
   int corridor_scans = 0;
 };
 
@@ -70,6 +84,9 @@ class LaserOdometry {
 
  private:
   Eigen::Matrix3d GuessInformation(const Pose2& guess, bool from_odometry) const;
+  // The pose at time_s extrapolated from the last two at constant velocity (speeds
+  // capped); nullopt before two poses.
+  std::optional<Pose2> ConstantVelocityPose(double time_s) const;
 
   const LaserOdometryOptions options_;
   PolarScanMatcher matcher_;
@@ -89,9 +106,11 @@ class LaserOdometry {
 
 // Laser odometry over every front-laser scan of `log`, seeded by the odometry each scan
 // carries (or by ODOM) when options.use_odometry: one pose per scan, at its time. Fills
-// `stats` and, if given, the time per scan in `scan_ms`.
+// `stats` and, if given, the time per scan in `scan_ms`. Stops early, with the poses so
+// far, when `stop` becomes true.
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, std::vector<double>* scan_ms = nullptr);
+                            LaserOdometryStats* stats, std::vector<double>* scan_ms = nullptr,
+                            const std::atomic<bool>* stop = nullptr);
 
 }  // namespace hslam::frontend
 

@@ -77,6 +77,8 @@ ParticleSet::ParticleSet(const ParticleSetOptions& options) : options_(options) 
   particles_.assign(options_.count, Particle{Pose2(), uniform_log_weight, nullptr});
   scratch_particles_.assign(options_.count, Particle{});
   scratch_weights_.reserve(options_.count);
+  parents_.resize(options_.count);
+  for (int i = 0; i < options_.count; ++i) parents_[i] = i;
 }
 
 void ParticleSet::CheckIndex(int i) const {
@@ -208,6 +210,7 @@ void ParticleSet::Resample(std::mt19937_64& rng) {
     const double u = r + m * step;
     while (u >= cumulative && i < last_with_weight) cumulative += scratch_weights_[++i];
     scratch_particles_[m] = particles_[i];
+    parents_[m] = i;
   }
   particles_.swap(scratch_particles_);
   // Drop the old generation's references so dead branches are freed now.

@@ -99,6 +99,10 @@ class ParticleSet {
   const std::vector<Particle>& particles() const { return particles_; }
   // Number of resamplings since construction.
   int resample_count() const { return resample_count_; }
+  // After a resampling, parents()[m] is the index (before resampling) particle m was
+  // copied from, so per-particle state kept outside the set (maps) can follow; the
+  // identity before the first resampling.
+  const std::vector<int>& parents() const { return parents_; }
   // Number of Normalize calls that found the weights collapsed.
   int collapse_count() const { return collapse_count_; }
 
@@ -145,6 +149,7 @@ class ParticleSet {
   // The other half of the double buffer: resampling writes here, then swaps.
   std::vector<Particle> scratch_particles_;
   std::vector<double> scratch_weights_;
+  std::vector<int> parents_;
   int resample_count_ = 0;
   int collapse_count_ = 0;
 };

@@ -1,6 +1,7 @@
 add_library(hslam_mapping
   occupancy_grid.cpp
   likelihood_field.cpp
+  local_distance_map.cpp
   ray_casting.cpp
   map_io.cpp
   map_image.cpp

@@ -6,10 +6,12 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
+#include <string_view>
 #include <vector>
 
 #include "core/file_io.h"
@@ -83,6 +85,25 @@ std::string Describe(const YAML::Node& node) {
   if (node.IsSequence()) return "a list";
   if (node.IsMap()) return "a map";
   return "nothing";
+}
+
+// `text` with each control character shown as \xNN, so that an error stays one line: a
+// YAML value or an image name may hold a newline, and yaml-cpp quotes the offending
+// character raw ("unknown escape character: " and a newline for a quoted "\" line break).
+std::string Printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+      continue;
+    }
+    char escaped[8];
+    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
+    out += escaped;
+  }
+  return out;
 }
 
 bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
@@ -290,7 +311,10 @@ Status WriteMapFiles(const std::string& yaml_path, const MapImage& map) {
   return WriteFileAtomically(yaml_path, std::string(out.c_str()) + "\n");
 }
 
-Status ReadMapFiles(const std::string& yaml_path, MapImage* map) {
+namespace {
+
+// ReadMapFiles without the message clean-up.
+Status ReadMap(const std::string& yaml_path, MapImage* map) {
   Status status = CheckReadableFile(yaml_path);
   if (!status.ok()) return status;
   const std::string where = yaml_path + ": ";
@@ -323,6 +347,16 @@ Status ReadMapFiles(const std::string& yaml_path, MapImage* map) {
   if (!status.ok()) return status;
   *map = std::move(result);
   return Status::Ok();
+}
+
+}  // namespace
+
+Status ReadMapFiles(const std::string& yaml_path, MapImage* map) {
+  const Status status = ReadMap(yaml_path, map);
+  if (status.ok()) return status;
+  return status.code() == Status::Code::kInternal
+             ? Status::Internal(Printable(status.message()))
+             : Status::InvalidInput(Printable(status.message()));
 }
 
 cv::Mat TrinaryImage(const MapImage& map) {

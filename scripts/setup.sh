@@ -13,6 +13,7 @@ packages=(
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
   zlib1g-dev libbz2-dev time
+  clang libclang-rt-14-dev
 )
 
 missing=()

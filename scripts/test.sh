@@ -3,7 +3,8 @@
 # (build/), then the same tests built with AddressSanitizer + UndefinedBehaviorSanitizer
 # (build-sanitize/). Shared data is found through HSLAM_DATA_DIR (default ../shared/data);
 # with CI=true a missing data file fails its test. HSLAM_SKIP_SANITIZERS=1 skips the
-# second pass.
+# second pass. Last, every parser is fuzzed for 45 s (fuzz/run_fuzzers.sh, build-fuzz/);
+# HSLAM_SKIP_FUZZ=1 skips that.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -19,4 +20,8 @@ if [[ "${HSLAM_SKIP_SANITIZERS:-0}" != 1 ]]; then
   cmake --build build-sanitize --parallel "$(nproc)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-sanitize --output-on-failure --timeout 1800 -j "$(nproc)"
+fi
+
+if [[ "${HSLAM_SKIP_FUZZ:-0}" != 1 ]]; then
+  bash fuzz/run_fuzzers.sh 45
 fi

@@ -161,6 +161,59 @@ TEST(CarmenReaderTest, HugeBeamCountIsRejectedNotAllocated) {
   EXPECT_EQ(log.skipped_lines, 1);
 }
 
+// Found by fuzz/carmen_reader_fuzzer: a reading beyond float's range was stored as inf,
+// one that rounds to zero as 0, instead of an invalid (NaN) beam.
+TEST(CarmenReaderTest, RangesOutsideFloatBecomeInvalidBeams) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"),
+                "FLASER 4 1e39 1e-50 " + std::string(60, '9') + " 2.5 0 0 0 0 0 0 1.0 host 1.0\n");
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.scans.size(), 1u);
+  for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::isnan(log.scans[0].ranges_m[i])) << i;
+  EXPECT_FLOAT_EQ(log.scans[0].ranges_m[3], 2.5f);
+}
+
+// Finite numbers whose geometry is not finite (checks of fuzz/carmen_reader_fuzzer): the
+// lines are skipped instead of giving NaN bearings or an infinite laser mounting.
+TEST(CarmenReaderTest, LinesWithNonFiniteGeometryAreSkipped) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"),
+                "FLASER 1 2.0 0 0 0 0 0 0 1 host 1\n"  // one beam: increment pi / 0
+                "ROBOTLASER1 0 -1.5 3.1 1e308 5.6 0.01 0 3 1 2 3 0 0 0 0 0 0 0 0 0 0 0 0 "
+                "2 host 2\n"  // last bearing -1.5 + 2 x 1e308
+                "ROBOTLASER1 0 -1.5 3.1 0.1 5.6 0.01 0 3 1 2 3 0 1e308 0 0 -1e308 0 0 0 0 0 0 "
+                "0 3 host 3\n" +  // mounting 2e308 m
+                    Flaser(3, "1.0", 4.0));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  EXPECT_EQ(log.scans.size(), 1u);
+  EXPECT_EQ(log.skipped_lines, 3);
+  ASSERT_EQ(log.warnings.size(), 3u);
+  EXPECT_NE(log.warnings[0].find("a.clf:1: a FLASER/RLASER sweep needs at least 2 beams"),
+            std::string::npos)
+      << log.warnings[0];
+  EXPECT_NE(log.warnings[1].find("a.clf:2: start angle + (beams - 1) x resolution"),
+            std::string::npos)
+      << log.warnings[1];
+  EXPECT_NE(log.warnings[2].find("a.clf:3: the laser and robot poses are too far apart"),
+            std::string::npos)
+      << log.warnings[2];
+}
+
+// A token with a carriage return or a NUL inside is quoted escaped: warnings stay one line
+// (the same fault fuzz/g2o_io_fuzzer and fuzz/map_io_fuzzer found in those readers).
+TEST(CarmenReaderTest, WarningsStayOneLine) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("a.clf"), std::string("ODOM 1\r2 0 0 0 0 0 1 host 1\nODOM 3") + '\0' +
+                                       " 0 0 0 0 0 1 host 1\n" + Odom(0.0, 2.0));
+  const SensorLog log = ReadOk(dir.File("a.clf"));
+  ASSERT_EQ(log.warnings.size(), 2u);
+  EXPECT_NE(log.warnings[0].find("'1\\x0d2'"), std::string::npos) << log.warnings[0];
+  EXPECT_NE(log.warnings[1].find("'3\\x00'"), std::string::npos) << log.warnings[1];
+  for (const std::string& warning : log.warnings) {
+    EXPECT_EQ(warning.find_first_of(std::string("\r\n\0", 3)), std::string::npos) << warning;
+  }
+}
+
 TEST(CarmenReaderTest, FileLevelErrors) {
   TemporaryDirectory dir;
   SensorLog log;
@@ -228,6 +281,25 @@ TEST(CarmenReaderTest, ReadsGzipAndBzip2ByContent) {
   status = ReadCarmenLog(dir.File("short.bz2"), {}, &log);
   ASSERT_FALSE(status.ok());
   EXPECT_NE(status.message().find("bzip2"), std::string::npos) << status.message();
+}
+
+// A hand-made input run through fuzz/carmen_reader_fuzzer, 3 KB of bzip2 holding one 3 GB
+// line of 'A's, timed out while the line reader doubled its buffer towards gigabytes.
+// Lines are now bounded (32 MiB); here 40 KB of gzip hold one 40 MB line.
+TEST(CarmenReaderTest, OverlongLineIsAnErrorNotAnAllocation) {
+  TemporaryDirectory dir;
+  const std::string line(40 << 20, 'A');
+  gzFile gz = gzopen(dir.File("bomb.gz").c_str(), "wb");
+  ASSERT_NE(gz, nullptr);
+  const std::string head = Odom(0.0, 1.0);
+  ASSERT_EQ(gzwrite(gz, head.data(), head.size()), static_cast<int>(head.size()));
+  ASSERT_EQ(gzwrite(gz, line.data(), line.size()), static_cast<int>(line.size()));
+  gzclose(gz);
+  SensorLog log;
+  const Status status = ReadCarmenLog(dir.File("bomb.gz"), {}, &log);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("bomb.gz:2: line longer than 32 MiB"), std::string::npos)
+      << status.message();
 }
 
 }  // namespace

@@ -50,5 +50,19 @@ TEST(G2oIoTest, RejectsMalformedGraphs) {
   expect_error("", "no vertices");
 }
 
+// Found by fuzz/g2o_io_fuzzer: an unknown tag holding a carriage return was quoted raw, so
+// the error was not one line.
+TEST(G2oIoTest, ErrorsStayOneLine) {
+  testing::TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("x.g2o"), "VERTEX_SE2 0 0 0 0\nVER\rTEX 1 2 3 4\n");
+  G2oGraph graph;
+  const Status status = ReadG2o(dir.File("x.g2o"), &graph);
+  ASSERT_FALSE(status.ok());
+  EXPECT_NE(status.message().find("x.g2o:2: unsupported g2o element 'VER\\x0dTEX'"),
+            std::string::npos)
+      << status.message();
+  EXPECT_EQ(status.message().find_first_of("\r\n"), std::string::npos) << status.message();
+}
+
 }  // namespace
 }  // namespace hslam

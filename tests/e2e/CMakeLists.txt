@@ -4,5 +4,9 @@ hslam_add_test_suite(e2e_tests
   simulate_command_test.cpp
   evaluate_command_test.cpp
   psm_accuracy_test.cpp
+  frontend_accuracy_test.cpp
+  interrupt_test.cpp
+  compare_command_test.cpp
+  localize_command_test.cpp
 )
 add_dependencies(e2e_tests hslam)

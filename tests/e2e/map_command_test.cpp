@@ -143,3 +143,50 @@ TEST(MapCommandTest, IntelOdometryReproducesThePublishedRelationError) {
 
 }  // namespace
 }  // namespace hslam
+
+namespace hslam {
+namespace {
+
+TEST(MapCommandFrontendTest, WritesOutputsAndFilterStatistics) {
+  TemporaryDirectory dir;
+  ASSERT_EQ(RunHslam("simulate --world office --seed 2 --imu --out " + dir.File("sim")), 0);
+  std::string out, err;
+  ASSERT_EQ(RunHslam("map " + dir.File("sim/log.clf") +
+                         " --method frontend --particles 20 --motion imu-psm --quiet --out " +
+                         dir.File("run"),
+                     &out, &err),
+            0)
+      << err;
+  for (const char* name : {"trajectory.tum", "map.pgm", "map.yaml", "map.png", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir.File("run/") + name)) << name;
+  Trajectory estimate, truth;
+  ASSERT_TRUE(ReadTumTrajectory(dir.File("run/trajectory.tum"), &estimate).ok());
+  ASSERT_TRUE(ReadTumTrajectory(dir.File("sim/groundtruth.tum"), &truth).ok());
+  EXPECT_EQ(estimate.size(), truth.size());
+  const std::string report = testing::ReadTextFile(dir.File("run/report.json"));
+  for (const char* key :
+       {"\"method\": \"frontend\"", "\"motion\": \"imu-psm\"", "\"particles\": 20",
+        "\"map_mode\": \"weighted\"", "\"measurement\": \"energy\"", "\"effective_sample_size\"",
+        "\"updates\""})
+    EXPECT_NE(report.find(key), std::string::npos) << key << "\n" << report;
+}
+
+TEST(MapCommandFrontendTest, BadFilterOptionsAreUsageErrors) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("log.clf"), CorridorLog(3));
+  const std::string base = "map " + dir.File("log.clf") + " --out " + dir.File("o") + " ";
+  std::string err;
+  EXPECT_EQ(RunHslam(base + "--method frontend --map-mode sparse", nullptr, &err), 2);
+  EXPECT_NE(err.find("unknown --map-mode 'sparse'"), std::string::npos) << err;
+  EXPECT_EQ(RunHslam(base + "--method frontend --measurement psychic", nullptr, &err), 2);
+  EXPECT_NE(err.find("unknown --measurement"), std::string::npos) << err;
+  EXPECT_EQ(RunHslam(base + "--method frontend --particles 0", nullptr, &err), 2);
+  EXPECT_EQ(RunHslam(base + "--method psm --motion imu-velocity", nullptr, &err), 2);
+  EXPECT_NE(err.find("needs --method frontend"), std::string::npos) << err;
+  // The corridor log has no IMU messages.
+  EXPECT_EQ(RunHslam(base + "--method frontend --motion imu-velocity", nullptr, &err), 2);
+  EXPECT_NE(err.find("no IMU"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace hslam

@@ -5,4 +5,7 @@ hslam_add_test_suite(frontend_tests
   motion_model_test.cpp
   fused_prediction_test.cpp
   particle_set_test.cpp
+  scan_to_map_matcher_test.cpp
+  fastslam_test.cpp
+  monte_carlo_localization_test.cpp
 )

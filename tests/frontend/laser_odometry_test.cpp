@@ -75,3 +75,36 @@ TEST(LaserOdometryTest, SameInputGivesTheSameTrajectory) {
 
 }  // namespace
 }  // namespace hslam::frontend
+
+namespace hslam::frontend {
+namespace {
+
+// A wheel-odometry jump of 1 m (slip, a logging glitch) at one scan: the match seeded by
+// the constant-velocity extrapolation overrules it, so the track does not jump.
+TEST(LaserOdometryTest, OdometryJumpIsOverruledByTheLaser) {
+  const SimulationResult run = SimulateOffice(5);
+  Trajectory wheel = OdometryAtScans(run.log);
+  const Pose2 jump(1.0, 0.0, 0.0);
+  for (size_t i = 600; i < wheel.size(); ++i) wheel[i].pose = jump * wheel[i].pose;
+  const Trajectory truth(run.groundtruth.begin(), run.groundtruth.begin() + 800);
+  const auto max_rpe = [&](const LaserOdometryOptions& options, int* overruled) {
+    LaserOdometry odometry(options);
+    Trajectory trajectory;
+    for (size_t i = 0; i < truth.size(); ++i)
+      trajectory.push_back(
+          {run.log.scans[i].time_s, odometry.Process(run.log.scans[i], wheel[i].pose)});
+    *overruled = odometry.stats().odometry_overruled;
+    return evaluation::ComputeRpe(trajectory, truth).translation_error_m.max;
+  };
+  int overruled = 0;
+  EXPECT_LT(max_rpe(LaserOdometryOptions{}, &overruled), 0.15);
+  EXPECT_GE(overruled, 1);
+  // Without the check the jump goes into the track.
+  LaserOdometryOptions trusting;
+  trusting.odometry_glitch_m = trusting.odometry_glitch_rad = 1e9;
+  EXPECT_GT(max_rpe(trusting, &overruled), 0.5);
+  EXPECT_EQ(overruled, 0);
+}
+
+}  // namespace
+}  // namespace hslam::frontend

@@ -202,6 +202,19 @@ TEST_F(MapIoTest, GarbageIsAnErrorNotACrash) {
   ReadError("image: map.pgm\nimage: other.pgm\n");  // duplicate keys, the rest missing
 }
 
+// Found by fuzz/map_io_fuzzer: yaml-cpp quotes the character it rejects raw (here, after
+// NULs, a newline), and an image name may hold control characters too. Both are shown
+// escaped, so the error stays one line.
+TEST_F(MapIoTest, ErrorsStayOneLine) {
+  std::string message = ReadError(std::string("\0\0\0\0\0\0\0\n\xf8\xf8", 10));
+  EXPECT_NE(message.find("map.yaml:2: YAML error: unknown escape character: \\x0a"),
+            std::string::npos)
+      << message;
+  message = ReadError(YamlWith("image", "image: \"missing\\r\\n.pgm\""));
+  EXPECT_NE(message.find("missing\\x0d\\x0a.pgm: no such file"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\r'), std::string::npos) << message;
+}
+
 TEST_F(MapIoTest, ImageProblemsAreNamed) {
   std::string message = ReadError(YamlWith("image", "image: missing.pgm"));
   EXPECT_NE(message.find("missing.pgm"), std::string::npos) << message;

@@ -1,0 +1,237 @@
+// hslam localize: Monte Carlo localization of a logged run in a saved map (SPEC §2.7, §3).
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "apps/commands.h"
+#include "core/carmen_reader.h"
+#include "core/file_io.h"
+#include "core/json_writer.h"
+#include "core/resource_usage.h"
+#include "core/trajectory_io.h"
+#include "frontend/monte_carlo_localization.h"
+#include "mapping/map_image.h"
+#include "mapping/map_io.h"
+
+namespace hslam::apps {
+namespace {
+
+constexpr const char* kPrefix = "hslam localize: ";
+// Global localization draws this many particles per tracking particle (20000 for 200).
+constexpr int kGlobalParticlesPerParticle = 100;
+
+constexpr const char* kSummary =
+    "Localizes the robot of a CARMEN log in a saved map (map_server YAML + PGM/PNG) by Monte\n"
+    "Carlo localization: odometry motion model, likelihood-field measurement model. Either\n"
+    "tracks from --initial x,y,theta (metres, metres, radians, in the map frame) or localizes\n"
+    "globally from particles spread over the map's free cells (--global). A robot that gets\n"
+    "lost (kidnapped) is localized globally again. Writes DIR/trajectory.tum (one pose per\n"
+    "laser scan), DIR/report.json (timing, particles, convergence) and DIR/map.png (the\n"
+    "trajectory on the map).";
+
+// Parses "x,y,theta" (three finite numbers).
+bool ParseInitialPose(const std::string& text, Pose2* pose) {
+  std::istringstream in(text);
+  double values[3];
+  for (int k = 0; k < 3; ++k) {
+    if (!(in >> values[k]) || !std::isfinite(values[k])) return false;
+    if (k < 2 && in.get() != ',') return false;
+  }
+  in >> std::ws;
+  if (!in.eof()) return false;
+  *pose = Pose2(values[0], values[1], values[2]);
+  return true;
+}
+
+struct LocalizeReport {
+  std::string log_path;
+  std::string map_path;
+  bool global = false;
+  unsigned long long seed = 0;
+  int scans = 0;
+  int skipped_lines = 0;
+  double log_duration_s = 0.0;
+  double first_scan_time_s = 0.0;
+  double wall_time_s = 0.0;
+  TimingSummary per_scan;
+};
+
+std::string FormatReport(const LocalizeReport& report,
+                         const frontend::MonteCarloLocalization& localizer) {
+  const frontend::MonteCarloLocalizationOptions& options = localizer.options();
+  const frontend::MonteCarloLocalizationStats& stats = localizer.stats();
+  JsonWriter json;
+  json.BeginObject();
+  json.Key("hslam_version").Value("0.1.0");
+  json.Key("log").Value(report.log_path);
+  json.Key("map").Value(report.map_path);
+  json.Key("method").Value("mcl");
+  json.Key("mode").Value(report.global ? "global" : "tracking");
+  json.Key("seed").Value(static_cast<long long>(report.seed));
+  json.Key("scans_read").Value(report.scans);
+  json.Key("scans_processed").Value(stats.scans);
+  json.Key("skipped_lines").Value(report.skipped_lines);
+  json.Key("log_duration_s").Value(report.log_duration_s);
+  json.Key("wall_time_s").Value(report.wall_time_s);
+  json.Key("real_time_factor")
+      .Value(report.wall_time_s > 0 ? report.log_duration_s / report.wall_time_s : 0.0);
+  json.Key("ms_per_scan").BeginObject();
+  json.Key("mean").Value(report.per_scan.mean_ms);
+  json.Key("median").Value(report.per_scan.median_ms);
+  json.Key("max").Value(report.per_scan.max_ms);
+  json.EndObject();
+  json.Key("peak_memory_mib").Value(PeakRssMiB());
+  json.Key("particles").Value(options.particles);
+  json.Key("global_particles").Value(options.global_particles);
+  // Convergence: the first time the cloud's 2-sigma radius and heading spread fell below
+  // the thresholds (seconds from the first scan), and the state at the end of the log.
+  json.Key("converged").Value(localizer.ever_converged());
+  json.Key("convergence_time_s")
+      .Value(localizer.first_converged_time_s() - report.first_scan_time_s);
+  if (localizer.ever_converged())
+    json.Key("convergence_scan").Value(localizer.first_converged_scan());
+  else
+    json.Key("convergence_scan").Null();
+  json.Key("converged_at_end").Value(localizer.converged());
+  json.Key("final_spread").BeginObject();
+  json.Key("position_2sigma_m").Value(localizer.position_spread_m());
+  json.Key("heading_2sigma_deg").Value(localizer.heading_spread_rad() * 180.0 / M_PI);
+  json.EndObject();
+  json.Key("updates").Value(stats.updates);
+  json.Key("resamplings").Value(stats.resamplings);
+  json.Key("blank_scans").Value(stats.blank_scans);
+  json.Key("tempered_updates").Value(stats.tempered_updates);
+  json.Key("random_particles").Value(static_cast<long long>(stats.random_particles));
+  json.Key("relocalizations").Value(stats.relocalizations);
+  json.Key("collapses").Value(stats.collapses);
+  json.EndObject();
+  return json.str();
+}
+
+}  // namespace
+
+int RunLocalizeCommand(int argc, char** argv) {
+  ArgumentParser parser("localize", kSummary);
+  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2) with odometry");
+  parser.AddOption("--map", "MAP.yaml", "the map (map_server YAML)", std::nullopt, true);
+  parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
+  parser.AddOption("--initial", "X,Y,THETA", "track from this pose (m, m, rad; map frame)");
+  parser.AddFlag("--global", "localize globally (exactly one of --initial, --global)");
+  parser.AddOption("--particles", "N",
+                   "particles while tracking; a global start uses 100 x N until it converges",
+                   "200");
+  parser.AddOption("--hit-extension", "CELLS",
+                   "lengthen each hit by this many map cells before scoring it (walls drawn in "
+                   "a map start at a pixel edge, half a cell before its centre)",
+                   "0.5");
+  parser.AddOption("--seed", "N", "random seed", "1");
+  parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
+  parser.AddFlag("--quiet", "print nothing but errors");
+  if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
+
+  const Stopwatch wall;
+  const bool global = parser.Has("--global");
+  if (global == parser.Has("--initial"))
+    return ExitCodeFor(
+        Status::InvalidInput(std::string(kPrefix) + "give exactly one of --initial and --global"));
+  Pose2 initial;
+  if (!global && !ParseInitialPose(parser.Get("--initial"), &initial))
+    return ExitCodeFor(Status::InvalidInput(std::string(kPrefix) +
+                                            "--initial needs x,y,theta (m, m, rad), got '" +
+                                            parser.Get("--initial") + "'"));
+  frontend::MonteCarloLocalizationOptions options;
+  int particles = 0, seed = 0;
+  if (Status s = parser.GetInt("--particles", &particles); !s.ok()) return ExitCodeFor(s);
+  if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return ExitCodeFor(s);
+  if (Status s = parser.GetDouble("--hit-extension", &options.hit_extension_cells); !s.ok())
+    return ExitCodeFor(s);
+  if (particles < 1 || particles > 10000)
+    return ExitCodeFor(
+        Status::InvalidInput(std::string(kPrefix) + "--particles must be in [1, 10000]"));
+  options.particles = particles;
+  options.global_particles = kGlobalParticlesPerParticle * particles;
+  options.seed = static_cast<std::uint64_t>(seed);
+  if (std::string why; !options.IsValid(&why))
+    return ExitCodeFor(Status::InvalidInput(kPrefix + why));
+
+  const std::string map_path = parser.Get("--map");
+  mapping::MapImage map;
+  if (Status s = mapping::ReadMapFiles(map_path, &map); !s.ok()) return ExitCodeFor(s);
+  if (std::string why; !frontend::MonteCarloLocalization::IsUsableMap(map, options, &why))
+    return ExitCodeFor(Status::InvalidInput(map_path + ": " + why));
+
+  CarmenReaderOptions reader_options;
+  reader_options.strict = parser.Has("--strict");
+  SensorLog log;
+  const std::string log_path = parser.Positional(0);
+  if (Status s = ReadCarmenLog(log_path, reader_options, &log); !s.ok()) return ExitCodeFor(s);
+  const bool quiet = parser.Has("--quiet");
+  if (log.skipped_lines > 0 && !quiet) {
+    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << log_path << "\n";
+  }
+  const std::vector<const LaserScan*> scans = log.ScansOf(0);
+  if (scans.empty())
+    return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
+  if (log.odometry.empty())
+    return ExitCodeFor(Status::InvalidInput(
+        log_path + ": no odometry in log; localize needs ODOM or laser poses"));
+
+  frontend::MonteCarloLocalization localizer(map, options);
+  if (global)
+    localizer.StartGlobal();
+  else
+    localizer.StartTracking(initial);
+  std::vector<double> scan_ms;
+  const Trajectory trajectory = frontend::RunMonteCarloLocalization(log, &localizer, &scan_ms);
+  if (trajectory.size() != scans.size())
+    return ExitCodeFor(Status::Internal(std::string(kPrefix) + "odometry missing for some scans"));
+
+  LocalizeReport report;
+  report.log_path = log_path;
+  report.map_path = map_path;
+  report.global = global;
+  report.seed = static_cast<unsigned long long>(seed);
+  report.scans = static_cast<int>(scans.size());
+  report.skipped_lines = log.skipped_lines;
+  report.log_duration_s = log.Duration();
+  report.first_scan_time_s = scans.front()->time_s;
+  report.per_scan = Summarize(scan_ms);
+
+  const std::string out = parser.Get("--out");
+  if (Status s = EnsureDirectory(out); !s.ok()) return ExitCodeFor(s);
+  if (Status s = WriteTumTrajectory(out + "/trajectory.tum", trajectory); !s.ok())
+    return ExitCodeFor(s);
+  mapping::TrajectoryOverlay overlay;
+  overlay.label = global ? "mcl (global)" : "mcl";
+  overlay.colour_bgr = mapping::TrajectoryColour(0);
+  overlay.poses.reserve(trajectory.size());
+  for (const StampedPose& stamped : trajectory) overlay.poses.push_back(stamped.pose);
+  mapping::MapPngOptions png_options;
+  png_options.scale = map.image.cols < 600 ? 2 : 1;
+  if (Status s = mapping::WriteMapPng(out + "/map.png", map, {overlay}, png_options); !s.ok())
+    return ExitCodeFor(s);
+  report.wall_time_s = wall.ElapsedSeconds();
+  if (Status s = WriteFileAtomically(out + "/report.json", FormatReport(report, localizer));
+      !s.ok())
+    return ExitCodeFor(s);
+
+  if (!quiet) {
+    std::printf(
+        "%s: %d scans, %.1f s of data, localized (%s, %d particles) in %.2f s (%.3f ms/scan)\n",
+        log_path.c_str(), report.scans, report.log_duration_s, global ? "global" : "tracking",
+        options.particles, report.wall_time_s, report.per_scan.mean_ms);
+    if (localizer.ever_converged())
+      std::printf("converged after %.1f s (scan %d)%s\n",
+                  localizer.first_converged_time_s() - report.first_scan_time_s,
+                  localizer.first_converged_scan(),
+                  localizer.converged() ? "" : "; not converged at the end of the log");
+    else
+      std::printf("did not converge\n");
+    std::printf("wrote %s/{trajectory.tum, map.png, report.json}\n", out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace hslam::apps

@@ -1,0 +1,26 @@
+#ifndef HSLAM_FRONTEND_FASTSLAM_RUNNER_H_
+#define HSLAM_FRONTEND_FASTSLAM_RUNNER_H_
+
+#include <atomic>
+#include <vector>
+
+#include "core/sensor_data.h"
+#include "core/status.h"
+#include "frontend/fastslam.h"
+#include "frontend/laser_odometry.h"
+
+namespace hslam::frontend {
+
+// Feeds every front-laser scan of `log`, in time order, to `filter` with the inputs its
+// motion source needs: wheel odometry at each scan, laser odometry seeded by odometry
+// (odometry), by nothing (laser) or by IMU dead reckoning (imu-psm), or IMU dead reckoning
+// alone (imu-velocity). Records the time per scan in `scan_ms` when given. Stops early,
+// with the scans so far processed, when `stop` becomes true. Fails (nothing processed)
+// when the log lacks what the motion source needs.
+Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
+                   FastSlam* filter, std::vector<double>* scan_ms = nullptr,
+                   const std::atomic<bool>* stop = nullptr);
+
+}  // namespace hslam::frontend
+
+#endif  // HSLAM_FRONTEND_FASTSLAM_RUNNER_H_

@@ -1,0 +1,167 @@
+#ifndef HSLAM_FRONTEND_MONTE_CARLO_LOCALIZATION_H_
+#define HSLAM_FRONTEND_MONTE_CARLO_LOCALIZATION_H_
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "core/pose2.h"
+#include "core/sensor_data.h"
+#include "core/trajectory_io.h"
+#include "frontend/monte_carlo_localization_options.h"
+#include "frontend/motion_model.h"
+#include "frontend/particle_set.h"
+#include "mapping/likelihood_field.h"
+#include "mapping/map_io.h"
+
+// Monte Carlo localization in a known map (SPEC §2.7): the particle filter of the "generic
+// SLAM, IMU + laser, no kinematic model" paper (Kesper et al., TAROS 2015) run on a saved
+// map, with the odometry motion model (Thrun, Burgard & Fox, Probabilistic Robotics,
+// Table 5.6) as p(x_t | u_t, x_t-1) and the likelihood field (Table 6.3) as p(z_t | x_t).
+// Random particles follow Augmented_MCL (Table 8.3); a robot that stays lost is
+// localized globally again.
+
+namespace hslam::frontend {
+
+// Counters of a localization run.
+struct MonteCarloLocalizationStats {
+  int scans = 0;
+  // Filter updates (motion sampled; the scan weighed unless blank).
+  int updates = 0;
+  // Updates whose scan had fewer than min_scored_beams scored beams.
+  int blank_scans = 0;
+  int resamplings = 0;
+  // Updates that injected random particles, and how many particles in all.
+  int injections = 0;
+  long long random_particles = 0;
+  // Updates whose tempering exponent was lowered below log_likelihood_scale.
+  int tempered_updates = 0;
+  // Updates whose weights had all collapsed.
+  int collapses = 0;
+  // Global localizations started because the robot was lost.
+  int relocalizations = 0;
+};
+
+// Monte Carlo localization of a robot in a fixed map from laser scans and odometry:
+// tracking from a given pose, or global localization from a uniform spread, with a report
+// of when the particle cloud converged. Not thread-safe; deterministic for given options,
+// map and inputs.
+class MonteCarloLocalization {
+ public:
+  // Builds the likelihood fields of `map` and the list of its free pixels; keeps a shallow
+  // copy of the map. The options must be valid and the map usable (IsUsableMap); otherwise
+  // the constructor aborts with the reason.
+  MonteCarloLocalization(const mapping::MapImage& map,
+                         const MonteCarloLocalizationOptions& options);
+  MonteCarloLocalization(const MonteCarloLocalization&) = delete;
+  MonteCarloLocalization& operator=(const MonteCarloLocalization&) = delete;
+
+  // True when `map` can be localized in with `options`: a non-empty 8-bit image with a
+  // positive resolution, occupied and free pixels, whose fields fit
+  // LikelihoodField::kMaxCells; otherwise false with the reason.
+  static bool IsUsableMap(const mapping::MapImage& map,
+                          const MonteCarloLocalizationOptions& options, std::string* why);
+
+  // Starts a run (counters, convergence and the random generator reset): tracking with
+  // options.particles particles, Gaussian around `pose` ...
+  void StartTracking(const Pose2& pose);
+  // ... or global localization with options.global_particles particles uniform over the
+  // free pixels, headings uniform, weighed with options.global_likelihood until they
+  // converge.
+  void StartGlobal();
+
+  // Processes one scan with the odometry pose at its time and returns the robot's pose
+  // estimate at that time (in the map's world frame). The first scan of a run weighs the
+  // particles without moving them. Calling it before a Start call aborts.
+  Pose2 Process(const LaserScan& scan, const Pose2& odometry);
+
+  // Whether the cloud was within the convergence thresholds at the last weighed update.
+  bool converged() const { return converged_; }
+  // Whether a global localization (a global start or a relocalization) is under way.
+  bool global_phase() const { return global_phase_; }
+  // Whether the run ever converged, and the scan index (counted from the run's first scan)
+  // and time when it first did (-1 and NaN before that).
+  bool ever_converged() const { return first_converged_scan_ >= 0; }
+  int first_converged_scan() const { return first_converged_scan_; }
+  double first_converged_time_s() const { return first_converged_time_s_; }
+  // Spread of the weighted cloud at the last weighed update (see the options).
+  double position_spread_m() const { return position_spread_m_; }
+  double heading_spread_rad() const { return heading_spread_rad_; }
+
+  const MonteCarloLocalizationOptions& options() const { return options_; }
+  const MonteCarloLocalizationStats& stats() const { return stats_; }
+  // The particle set; null before a Start call.
+  const ParticleSet* particles() const { return particles_.get(); }
+
+ private:
+  // `surface` is the map reduced to its obstacle surface (see the .cpp).
+  MonteCarloLocalization(const mapping::MapImage& map, const MonteCarloLocalizationOptions& options,
+                         const mapping::MapImage& surface);
+  // Clears the counters and convergence of a run and reseeds the generator.
+  void ResetRun();
+  // A fresh set of `count` particles and fresh per-phase state.
+  void ResetParticles(int count);
+  // Puts options.global_particles particles uniformly over the free pixels.
+  void SpreadGlobally();
+  Pose2 RandomFreePose();
+  // Weighs the particles by the scan, then resamples, injects random particles or starts
+  // a relocalization. Returns whether estimate_ was recomputed (false for a blank scan or
+  // a relocalization: the last estimate then goes on with odometry).
+  bool MeasurementUpdate(const LaserScan& scan);
+  // N_eff of the weights after adding scale x the scan log-likelihoods (not applied).
+  double EffectiveSampleSize(double scale) const;
+  // The tempering exponent of this update (see min_effective_fraction).
+  double TemperingScale();
+  // estimate_ from the current (normalised) weights.
+  void ComputeEstimate();
+  // Spread and convergence from the current weights, at scan scan_index_ / time_s.
+  void UpdateConvergence(double time_s);
+  // Replaces a share of the particles by random ones (right after a resampling).
+  void InjectRandomParticles(double fraction);
+  // Low-variance resampling of the set down to options.particles.
+  void ShrinkToTrackingSize();
+
+  const MonteCarloLocalizationOptions options_;
+  const mapping::MapImage map_;
+  const mapping::LikelihoodField field_;
+  const mapping::LikelihoodField global_field_;
+  const OdometryMotionModel motion_;
+  // Free pixels of the map, as row * cols + col.
+  std::vector<std::int32_t> free_pixels_;
+  std::mt19937_64 rng_;
+  std::unique_ptr<ParticleSet> particles_;
+  // The scan being scored, hits lengthened (storage reused: no allocation per update).
+  LaserScan extended_scan_;
+  // Scan log-likelihood of each particle at the current update.
+  std::vector<double> scratch_log_likelihood_;
+
+  bool has_scan_ = false;
+  int scan_index_ = -1;
+  Pose2 update_odometry_;    // odometry at the last update
+  Pose2 estimate_;           // the estimate at the last weighed update ...
+  Pose2 estimate_odometry_;  // ... and the odometry then
+  bool global_phase_ = false;
+  int lost_streak_ = 0;
+  bool likelihood_averages_started_ = false;
+  double log_likelihood_slow_ = 0.0;
+  double log_likelihood_fast_ = 0.0;
+  bool converged_ = false;
+  int first_converged_scan_ = -1;
+  double first_converged_time_s_ = std::numeric_limits<double>::quiet_NaN();
+  double position_spread_m_ = 0.0;
+  double heading_spread_rad_ = 0.0;
+  MonteCarloLocalizationStats stats_;
+};
+
+// Localizes every front-laser scan of `log` with `localizer` (already started), with the
+// odometry of OdometryAtScans: one pose per scan, at its time. Fills the time per scan in
+// `scan_ms` if given. Empty when the log has no odometry.
+Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
+                                     std::vector<double>* scan_ms = nullptr);
+
+}  // namespace hslam::frontend
+
+#endif  // HSLAM_FRONTEND_MONTE_CARLO_LOCALIZATION_H_

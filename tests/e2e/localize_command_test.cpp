@@ -1,0 +1,173 @@
+// `hslam localize` end to end (SPEC §2.7, §3): tracking and global localization of a
+// simulated office run in the simulator's world map, the outputs, and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "core/trajectory_io.h"
+#include "tests/testing/test_support.h"
+
+namespace hslam {
+namespace {
+
+using testing::ReadTextFile;
+using testing::RunHslam;
+using testing::TemporaryDirectory;
+using testing::WriteTextFile;
+
+int CountLines(const std::string& text) {
+  return static_cast<int>(std::count(text.begin(), text.end(), '\n'));
+}
+
+// Exit code 2 and exactly one line on stderr that contains `needle`.
+void ExpectOneLineError(const std::string& arguments, const std::string& needle) {
+  std::string out, err;
+  EXPECT_EQ(RunHslam(arguments, &out, &err), 2) << arguments << "\n" << err;
+  EXPECT_EQ(CountLines(err), 1) << err;
+  EXPECT_NE(err.find(needle), std::string::npos) << "expected '" << needle << "' in: " << err;
+}
+
+// A value of report.json (a number, true/false or null), as text.
+std::string ReportValue(const std::string& report, const std::string& key) {
+  const size_t at = report.find("\"" + key + "\": ");
+  if (at == std::string::npos) return "";
+  const size_t begin = at + key.size() + 4;
+  return report.substr(begin, report.find_first_of(",\n", begin) - begin);
+}
+
+// Mean position error of `trajectory` against the ground truth (same scans, same order)
+// from pose `first` on.
+double MeanError(const Trajectory& trajectory, const Trajectory& truth, int first) {
+  EXPECT_EQ(trajectory.size(), truth.size());
+  double sum = 0.0;
+  int count = 0;
+  for (size_t k = first; k < std::min(trajectory.size(), truth.size()); ++k) {
+    EXPECT_NEAR(trajectory[k].time_s, truth[k].time_s, 1e-6);
+    sum +=
+        std::hypot(trajectory[k].pose.x - truth[k].pose.x, trajectory[k].pose.y - truth[k].pose.y);
+    ++count;
+  }
+  return count > 0 ? sum / count : 1e9;
+}
+
+class LocalizeCommandTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(RunHslam("simulate --world office --seed 11 --out " + dir_.File("sim")), 0);
+    ASSERT_TRUE(ReadTumTrajectory(dir_.File("sim/groundtruth.tum"), &truth_).ok());
+    ASSERT_FALSE(truth_.empty());
+  }
+  std::string Log() const { return dir_.File("sim/log.clf"); }
+  std::string Map() const { return dir_.File("sim/world.yaml"); }
+  std::string InitialPose() const {
+    char text[96];
+    std::snprintf(text, sizeof(text), "%.6f,%.6f,%.6f", truth_[0].pose.x, truth_[0].pose.y,
+                  truth_[0].pose.yaw);
+    return text;
+  }
+
+  TemporaryDirectory dir_;
+  Trajectory truth_;
+};
+
+TEST_F(LocalizeCommandTest, TracksTheRunAndWritesTheOutputs) {
+  std::string out, err;
+  ASSERT_EQ(RunHslam("localize " + Log() + " --map " + Map() + " --initial " + InitialPose() +
+                         " --out " + dir_.File("a"),
+                     &out, &err),
+            0)
+      << err;
+  EXPECT_NE(out.find("converged after"), std::string::npos) << out;
+  for (const char* name : {"trajectory.tum", "report.json", "map.png"})
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir_.File("a/") + name)) << name;
+  Trajectory trajectory;
+  ASSERT_TRUE(ReadTumTrajectory(dir_.File("a/trajectory.tum"), &trajectory).ok());
+  ASSERT_EQ(trajectory.size(), truth_.size());  // one pose per scan, at its time
+  EXPECT_LE(MeanError(trajectory, truth_, 50), 0.05);
+
+  const std::string report = ReadTextFile(dir_.File("a/report.json"));
+  EXPECT_EQ(ReportValue(report, "mode"), "\"tracking\"");
+  EXPECT_EQ(ReportValue(report, "scans_processed"), std::to_string(truth_.size()));
+  EXPECT_EQ(ReportValue(report, "particles"), "200");
+  EXPECT_EQ(ReportValue(report, "converged"), "true");
+  EXPECT_EQ(ReportValue(report, "converged_at_end"), "true");
+  EXPECT_EQ(ReportValue(report, "relocalizations"), "0");
+  for (const char* key : {"wall_time_s", "mean", "median", "max", "convergence_time_s",
+                          "convergence_scan", "resamplings", "peak_memory_mib"})
+    EXPECT_NE(ReportValue(report, key), "") << key << "\n" << report;
+  EXPECT_GT(std::stoi(ReportValue(report, "resamplings")), 100);
+
+  // The same input and seed give the same trajectory; --quiet prints nothing.
+  ASSERT_EQ(RunHslam("localize " + Log() + " --map " + Map() + " --initial " + InitialPose() +
+                         " --quiet --out " + dir_.File("b"),
+                     &out, &err),
+            0)
+      << err;
+  EXPECT_EQ(out, "");
+  EXPECT_EQ(ReadTextFile(dir_.File("a/trajectory.tum")),
+            ReadTextFile(dir_.File("b/trajectory.tum")));
+}
+
+TEST_F(LocalizeCommandTest, GlobalLocalizationConverges) {
+  std::string out, err;
+  ASSERT_EQ(RunHslam("localize " + Log() + " --map " + Map() + " --global --seed 5 --quiet --out " +
+                         dir_.File("g"),
+                     &out, &err),
+            0)
+      << err;
+  const std::string report = ReadTextFile(dir_.File("g/report.json"));
+  EXPECT_EQ(ReportValue(report, "mode"), "\"global\"");
+  ASSERT_EQ(ReportValue(report, "converged"), "true") << report;
+  const double convergence_s = std::stod(ReportValue(report, "convergence_time_s"));
+  EXPECT_GT(convergence_s, 0.0);
+  EXPECT_LT(convergence_s, 15.0);
+  const int convergence_scan = std::stoi(ReportValue(report, "convergence_scan"));
+  EXPECT_NEAR(truth_[convergence_scan].time_s - truth_[0].time_s, convergence_s, 1e-6);
+  Trajectory trajectory;
+  ASSERT_TRUE(ReadTumTrajectory(dir_.File("g/trajectory.tum"), &trajectory).ok());
+  EXPECT_LE(MeanError(trajectory, truth_, convergence_scan), 0.10);
+}
+
+TEST_F(LocalizeCommandTest, BadArgumentsAreOneLineErrors) {
+  const std::string run = "localize " + Log() + " --out " + dir_.File("o") + " ";
+  ExpectOneLineError(run + "--map " + Map(), "exactly one of --initial and --global");
+  ExpectOneLineError(run + "--map " + Map() + " --global --initial 1,2,0",
+                     "exactly one of --initial and --global");
+  for (const char* pose : {"1,2", "1,2,3,4", "a,b,c", "1;2;3", "1,2,nan"})
+    ExpectOneLineError(run + "--map " + Map() + " --initial '" + pose + "'",
+                       "--initial needs x,y,theta");
+  ExpectOneLineError(run + "--map " + Map() + " --global --particles 0", "--particles");
+  ExpectOneLineError(run + "--map " + Map() + " --global --particles many", "--particles");
+  ExpectOneLineError(run + "--global", "--map");
+
+  ExpectOneLineError(run + "--global --map " + dir_.File("missing.yaml"), "missing.yaml");
+  WriteTextFile(dir_.File("bad.yaml"), "image: world.pgm\nresolution: [0.05\n");
+  ExpectOneLineError(run + "--global --map " + dir_.File("bad.yaml"), "bad.yaml");
+  WriteTextFile(dir_.File("sim/noorigin.yaml"),
+                "image: world.pgm\nresolution: 0.05\noccupied_thresh: 0.65\n"
+                "free_thresh: 0.196\nnegate: 0\n");
+  ExpectOneLineError(run + "--global --map " + dir_.File("sim/noorigin.yaml"), "origin");
+  // A map that is all wall: no free pixel to localize in.
+  WriteTextFile(dir_.File("sim/negated.yaml"),
+                "image: world.pgm\nresolution: 0.05\norigin: [0, 0, 0]\noccupied_thresh: 0.65\n"
+                "free_thresh: 0.196\nnegate: 1\nmode: raw\n");
+  ExpectOneLineError(run + "--global --map " + dir_.File("sim/negated.yaml"), "negated.yaml");
+
+  ExpectOneLineError("localize " + dir_.File("missing.clf") + " --map " + Map() +
+                         " --global --out " + dir_.File("o"),
+                     "missing.clf");
+  // A log without odometry cannot be localized with the odometry motion model.
+  WriteTextFile(dir_.File("laser_only.clf"),
+                "RAWLASER1 0 -1.5707963 3.1415926 0.0174533 30 0.01 0 3 1 2 3 0 4.0 host 4.0\n");
+  ExpectOneLineError("localize " + dir_.File("laser_only.clf") + " --map " + Map() +
+                         " --global --out " + dir_.File("o"),
+                     "no odometry");
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("o")));
+}
+
+}  // namespace
+}  // namespace hslam
