@@ -41,6 +41,7 @@ find_package(ZLIB REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres REQUIRED)
 
 # Debian splits OpenCV and ships OpenCVConfig.cmake only with the full libopencv-dev
 # metapackage, so the three split packages are found by hand (SPEC §6).
@@ -63,6 +64,7 @@ endif()
 add_subdirectory(core)
 add_subdirectory(mapping)
 add_subdirectory(frontend)
+add_subdirectory(backend)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
 

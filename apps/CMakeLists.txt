@@ -6,13 +6,18 @@ add_library(hslam_apps
   map_command.cpp
   run_outputs.cpp
   interrupt.cpp
+  html_report.cpp
   evaluate_command.cpp
   compare_command.cpp
   localize_command.cpp
+  config.cpp
+  config_command.cpp
+  progress.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_evaluation)
-# compare reads the runs' report.json (JSON is YAML) with yaml-cpp.
+target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_backend hslam_evaluation)
+# compare reads the runs' report.json (JSON is YAML) with yaml-cpp; config reads the
+# configuration files.
 target_link_libraries(hslam_apps PRIVATE ${HSLAM_YAML_TARGET})
 
 add_executable(hslam hslam_main.cpp)

@@ -16,11 +16,17 @@ void ArgumentParser::AddPositional(const std::string& name, const std::string& h
 void ArgumentParser::AddOption(const std::string& name, const std::string& value_name,
                                const std::string& help, std::optional<std::string> default_value,
                                bool required) {
-  options_.push_back({name, value_name, help, std::move(default_value), required, std::nullopt});
+  options_.push_back(
+      {name, value_name, help, std::move(default_value), required, std::nullopt, false, {}});
 }
 
 void ArgumentParser::AddFlag(const std::string& name, const std::string& help) {
-  options_.push_back({name, "", help, std::nullopt, false, std::nullopt});
+  options_.push_back({name, "", help, std::nullopt, false, std::nullopt, false, {}});
+}
+
+void ArgumentParser::AddRepeatedOption(const std::string& name, const std::string& value_name,
+                                       const std::string& help) {
+  options_.push_back({name, value_name, help, std::nullopt, false, std::nullopt, true, {}});
 }
 
 const ArgumentParser::Option* ArgumentParser::Find(const std::string& name) const {
@@ -59,6 +65,7 @@ Status ArgumentParser::Parse(int argc, char** argv, int first) {
       } else {
         return Status::InvalidInput(prefix + arg + " needs a value (" + option->value_name + ")");
       }
+      option->values.push_back(*option->value);
       continue;
     }
     if (positional_values_.size() >= positionals_.size())
@@ -81,6 +88,7 @@ std::string ArgumentParser::Help() const {
   for (const Option& option : options_) {
     out << (option.required ? " " : " [") << option.name;
     if (!option.value_name.empty()) out << " " << option.value_name;
+    if (option.repeated) out << " ...";
     if (!option.required) out << "]";
   }
   out << "\n\n" << summary_ << "\n";
@@ -110,6 +118,11 @@ std::string ArgumentParser::Get(const std::string& name) const {
   if (option == nullptr) return "";
   if (option->value) return *option->value;
   return option->default_value.value_or("");
+}
+
+std::vector<std::string> ArgumentParser::GetAll(const std::string& name) const {
+  const Option* option = Find(name);
+  return option == nullptr ? std::vector<std::string>{} : option->values;
 }
 
 Status ArgumentParser::GetDouble(const std::string& name, double* value) const {

@@ -20,6 +20,10 @@ class ArgumentParser {
   void AddOption(const std::string& name, const std::string& value_name, const std::string& help,
                  std::optional<std::string> default_value = std::nullopt, bool required = false);
   void AddFlag(const std::string& name, const std::string& help);
+  // An option that may be given several times (`--set K=V --set K2=V2`); GetAll returns
+  // its values in command-line order. Get returns the last one.
+  void AddRepeatedOption(const std::string& name, const std::string& value_name,
+                         const std::string& help);
 
   // Parses argv[first..argc). Sets help_requested() for --help / -h.
   Status Parse(int argc, char** argv, int first);
@@ -27,7 +31,8 @@ class ArgumentParser {
   std::string Help() const;
 
   bool Has(const std::string& name) const;
-  std::string Get(const std::string& name) const;  // value, default or ""
+  std::string Get(const std::string& name) const;                  // value, default or ""
+  std::vector<std::string> GetAll(const std::string& name) const;  // every value given
   const std::string& Positional(int i) const { return positional_values_[i]; }
   Status GetDouble(const std::string& name, double* value) const;
   Status GetInt(const std::string& name, int* value) const;
@@ -40,6 +45,8 @@ class ArgumentParser {
     std::optional<std::string> default_value;
     bool required = false;
     std::optional<std::string> value;
+    bool repeated = false;
+    std::vector<std::string> values;  // every value, in order (repeated options)
   };
   const Option* Find(const std::string& name) const;
 

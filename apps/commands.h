@@ -14,6 +14,7 @@ int RunMapCommand(int argc, char** argv);
 int RunEvaluateCommand(int argc, char** argv);
 int RunCompareCommand(int argc, char** argv);
 int RunLocalizeCommand(int argc, char** argv);
+int RunConfigCommand(int argc, char** argv);
 
 // Prints the status' reason on stderr and maps it to an exit code (0, 1 or 2).
 int ExitCodeFor(const Status& status);

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/html_report.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
 #include "core/resource_usage.h"
@@ -51,7 +52,8 @@ constexpr const char* kSummary =
     "METHOD:MOTION, e.g. odometry,psm,psm:laser), up to --jobs at a time, scores each\n"
     "trajectory with the relation metric (--relations) or ATE/RPE (--groundtruth), and writes\n"
     "DIR/table.md, DIR/table.json, DIR/trajectories.png (all trajectories over the best run's\n"
-    "map), DIR/errors.png (error over time) and each run's outputs in DIR/runs/NAME/.";
+    "map), DIR/errors.png (error over time), DIR/report.html (all of it in one self-contained\n"
+    "page) and each run's outputs in DIR/runs/NAME/.";
 
 // One entry of --methods: `psm:laser` runs `hslam map --method psm --motion laser`.
 struct MethodSpec {
@@ -613,10 +615,20 @@ int RunCompareCommand(int argc, char** argv) {
   if (status.ok())
     status =
         WritePlots(out, log, use_relations ? nullptr : &groundtruth, relations, runs, reference);
+  if (status.ok()) {
+    HtmlReport html;
+    html.title = "hslam compare: " + log;
+    html.subtitle = "scored against " + reference_path;
+    html.tables.push_back({"", RowsOfMarkdownTable(markdown)});
+    html.images = {{"trajectories over the map of " + map_from, out + "/trajectories.png"},
+                   {"error over time", out + "/errors.png"}};
+    status = WriteHtmlReport(out + "/report.html", html);
+  }
   if (!status.ok()) return ExitCodeFor(status);
   if (!quiet) {
     std::cout << "\n" << markdown.substr(markdown.find("| method")) << "\n";
-    std::cout << "wrote " << out << "/{table.md, table.json, trajectories.png, errors.png}\n";
+    std::cout << "wrote " << out
+              << "/{table.md, table.json, trajectories.png, errors.png, report.html}\n";
   }
   int exit_code = 0;
   for (const RunResult& run : runs) {

@@ -23,6 +23,7 @@ constexpr const char* kUsage =
     "                           run several methods, tabulate and plot their errors\n"
     "  localize LOG --map MAP.yaml --out DIR (--initial X,Y,THETA | --global)\n"
     "                           Monte Carlo localization in a saved map\n"
+    "  config --dump            every configuration key of map --config, with defaults\n"
     "\n"
     "'hslam COMMAND --help' describes each command's options.\n";
 
@@ -50,6 +51,7 @@ int main(int argc, char** argv) {
     if (command == "evaluate") return RunEvaluateCommand(argc, argv);
     if (command == "compare") return RunCompareCommand(argc, argv);
     if (command == "localize") return RunLocalizeCommand(argc, argv);
+    if (command == "config") return RunConfigCommand(argc, argv);
   } catch (const std::exception& e) {
     std::cerr << "hslam " << command << ": internal error: " << e.what() << "\n";
     return 1;

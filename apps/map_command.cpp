@@ -1,11 +1,14 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <string>
 
 #include "apps/commands.h"
+#include "apps/config.h"
 #include "apps/interrupt.h"
+#include "apps/progress.h"
 #include "apps/run_outputs.h"
 #include "core/carmen_reader.h"
 #include "core/odometry_interpolation.h"
@@ -25,7 +28,71 @@ constexpr const char* kSummary =
     "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
     "seeded by wheel odometry, or by a constant-velocity guess with --motion laser),\n"
     "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map).\n"
-    "hybrid is being built and is refused until it lands.";
+    "hybrid is being built and is refused until it lands.\n"
+    "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
+    "KEY=VALUE, then the flags below (--motion, --particles, ...), which win.";
+
+// A number in its shortest usual form ("0.05", "2691.4").
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return buffer;
+}
+
+// The run's settings: defaults, then --config FILE, then each --set, then the explicit
+// flags, then each struct's IsValid. Fails (InvalidInput) with the reason.
+Status AssembleMapConfig(const ArgumentParser& parser, HslamConfig* config) {
+  if (Status s = BuildConfig(parser.Get("--config"), parser.GetAll("--set"), config); !s.ok())
+    return Status::InvalidInput("hslam map: " + s.message());
+  frontend::FastSlamOptions& filter = config->frontend;
+  const auto unknown = [&](const std::string& flag, const std::string& choices) {
+    return Status::InvalidInput("hslam map: unknown " + flag + " '" + parser.Get(flag) + "' (" +
+                                choices + ")");
+  };
+  if (parser.Has("--motion") &&
+      !frontend::ParseMotionSource(parser.Get("--motion"), &filter.motion))
+    return unknown("--motion", "odometry, laser, imu-velocity, imu-psm");
+  if (parser.Has("--map-mode") &&
+      !frontend::ParseMapMode(parser.Get("--map-mode"), &filter.map_mode))
+    return unknown("--map-mode", "weighted, per-particle");
+  if (parser.Has("--measurement") &&
+      !frontend::ParseMeasurementModel(parser.Get("--measurement"), &filter.measurement))
+    return unknown("--measurement", "energy, likelihood-field");
+  if (parser.Has("--particles"))
+    if (Status s = parser.GetInt("--particles", &filter.particles.count); !s.ok()) return s;
+  if (parser.Has("--resolution"))
+    if (Status s = parser.GetDouble("--resolution", &config->grid.resolution_m); !s.ok()) return s;
+  if (parser.Has("--seed")) {
+    int seed = 1;
+    if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return s;
+    filter.seed = static_cast<std::uint64_t>(seed);
+  }
+  if (parser.Has("--strict")) config->reader.strict = true;
+  if (std::string why; !config->grid.IsValid(&why))
+    return Status::InvalidInput("hslam map: " + why);
+  if (std::string why; !config->FilterOptions().IsValid(&why))
+    return Status::InvalidInput("hslam map: " + why);
+  return Status::Ok();
+}
+
+// One line on the method's settings (--verbose).
+std::string MethodSettings(const std::string& method, const HslamConfig& config) {
+  const frontend::FastSlamOptions& filter = config.frontend;
+  std::string line = "method " + method + ", motion " + frontend::MotionSourceName(filter.motion) +
+                     ", grid " + Num(config.grid.resolution_m) + " m";
+  if (method == "frontend") {
+    line += ", " + std::to_string(filter.particles.count) + " particles, map " +
+            frontend::MapModeName(filter.map_mode) + ", measurement " +
+            frontend::MeasurementModelName(filter.measurement) + ", seed " +
+            std::to_string(filter.seed) + ", update every " + Num(filter.update_distance_m) +
+            " m / " + Num(filter.update_angle_rad) + " rad";
+  }
+  if (method != "odometry") {
+    line += ", PSM max range " + Num(config.laser_odometry.psm.max_range_m) +
+            " m, reference kept " + Num(config.laser_odometry.reference_distance_m) + " m";
+  }
+  return line;
+}
 
 }  // namespace
 
@@ -50,7 +117,11 @@ int RunMapCommand(int argc, char** argv) {
   parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
   parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
   parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
-  parser.AddFlag("--quiet", "print nothing but errors");
+  parser.AddFlag("--quiet", "print nothing but errors (no progress)");
+  parser.AddFlag("--verbose", "also print what was read and the method's settings");
+  parser.AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
+  parser.AddRepeatedOption("--set", "KEY=VALUE",
+                           "override one configuration key (e.g. frontend.energy_c=80)");
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;
@@ -62,43 +133,33 @@ int RunMapCommand(int argc, char** argv) {
     return ExitCodeFor(Status::InvalidInput("hslam map: unknown --method '" + method +
                                             "' (odometry, psm, frontend, hybrid)"));
   }
-  const std::string motion = parser.Get("--motion");
-  frontend::FastSlamOptions filter_options;
-  if (!frontend::ParseMotionSource(motion, &filter_options.motion))
-    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --motion '" + motion +
-                                            "' (odometry, laser, imu-velocity, imu-psm)"));
+  if (parser.Has("--quiet") && parser.Has("--verbose"))
+    return ExitCodeFor(Status::InvalidInput("hslam map: --quiet and --verbose exclude each other"));
+  HslamConfig config;
+  if (Status s = AssembleMapConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
+  const std::string motion = frontend::MotionSourceName(config.frontend.motion);
   if (method != "frontend" && motion != "odometry" && motion != "laser")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --motion " + motion + " needs --method frontend"));
-  if (!frontend::ParseMapMode(parser.Get("--map-mode"), &filter_options.map_mode))
-    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --map-mode '" +
-                                            parser.Get("--map-mode") +
-                                            "' (weighted, per-particle)"));
-  if (!frontend::ParseMeasurementModel(parser.Get("--measurement"), &filter_options.measurement))
-    return ExitCodeFor(Status::InvalidInput("hslam map: unknown --measurement '" +
-                                            parser.Get("--measurement") +
-                                            "' (energy, likelihood-field)"));
-  if (Status s = parser.GetInt("--particles", &filter_options.particles.count); !s.ok())
-    return ExitCodeFor(s);
   if (method == "odometry" && motion != "odometry")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));
-  mapping::OccupancyGridOptions grid_options;
-  int seed = 1;
-  if (Status s = parser.GetDouble("--resolution", &grid_options.resolution_m); !s.ok())
-    return ExitCodeFor(s);
-  if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return ExitCodeFor(s);
-  if (std::string why; !grid_options.IsValid(&why))
-    return ExitCodeFor(Status::InvalidInput("hslam map: " + why));
-  filter_options.grid = grid_options;
-  filter_options.seed = static_cast<std::uint64_t>(seed);
-  if (std::string why; !filter_options.IsValid(&why))
-    return ExitCodeFor(Status::InvalidInput("hslam map: " + why));
+  const frontend::FastSlamOptions filter_options = config.FilterOptions();
+  const mapping::OccupancyGridOptions& grid_options = config.grid;
+  const std::uint64_t seed = filter_options.seed;
+  ProgressReporter progress("hslam map", "scans",
+                            parser.Has("--quiet")     ? Verbosity::kQuiet
+                            : parser.Has("--verbose") ? Verbosity::kVerbose
+                                                      : Verbosity::kNormal);
+  progress.Info("configuration: defaults" +
+                (parser.Has("--config") ? " + " + parser.Get("--config") : std::string()) +
+                (parser.Has("--set")
+                     ? " + " + std::to_string(parser.GetAll("--set").size()) + " --set"
+                     : std::string()));
 
   // From here on Ctrl-C stops the run and writes what it has, marked partial.
   const InterruptFlag interrupt;
-  CarmenReaderOptions reader_options;
-  reader_options.strict = parser.Has("--strict");
+  const CarmenReaderOptions& reader_options = config.reader;
   SensorLog log;
   const std::string log_path = parser.Positional(0);
   if (Status s = ReadCarmenLog(log_path, reader_options, &log); !s.ok()) return ExitCodeFor(s);
@@ -107,9 +168,19 @@ int RunMapCommand(int argc, char** argv) {
     for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
     std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << log_path << "\n";
   }
+  if (log.reordered_messages > 0 && !quiet)
+    std::cerr << "warning: " << log.reordered_messages
+              << " messages with time stamps going backwards were put in time order in " << log_path
+              << "\n";
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
   if (scans.empty())
     return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
+  progress.Info("read " + log_path + ": " + std::to_string(scans.size()) + " front-laser scans, " +
+                std::to_string(log.odometry.size()) + " odometry, " +
+                std::to_string(log.imu.size()) + " IMU messages, " + Num(log.Duration()) +
+                " s of data");
+  progress.Info(MethodSettings(method, config));
+  progress.Start();
   std::vector<double> method_ms;
   frontend::LaserOdometryStats psm_stats;
   std::unique_ptr<frontend::FastSlam> filter;
@@ -121,8 +192,8 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
   } else if (method == "frontend") {
     filter = std::make_unique<frontend::FastSlam>(filter_options);
-    if (Status s = frontend::RunFastSlam(log, frontend::LaserOdometryOptions{}, filter.get(),
-                                         &method_ms, interrupt.flag());
+    if (Status s = frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
+                                         interrupt.flag(), progress.callback());
         !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = filter->BestTrajectory();
@@ -131,17 +202,22 @@ int RunMapCommand(int argc, char** argv) {
     if (use_odometry && log.odometry.empty())
       return ExitCodeFor(Status::InvalidInput(
           log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
-    frontend::LaserOdometryOptions options;
+    frontend::LaserOdometryOptions options = config.laser_odometry;
     options.use_odometry = use_odometry;
-    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms, interrupt.flag());
+    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms, interrupt.flag(),
+                                            progress.callback());
   }
+  progress.Finish();
+  progress.Info("placed " + std::to_string(trajectory.size()) + " scans after " +
+                Num(std::round(wall.ElapsedSeconds() * 100) / 100) + " s");
   const bool partial = interrupt.raised();
   // An interrupted run maps the scans it placed.
   const std::vector<const LaserScan*> mapped_scans(
       scans.begin(), scans.begin() + std::min(scans.size(), trajectory.size()));
   std::vector<double> insert_ms;
+  // A filter stopped before its first scan has no map yet: the empty grid is written.
   mapping::OccupancyGrid grid =
-      filter != nullptr
+      filter != nullptr && filter->stats().scans > 0
           ? filter->BestMap().Clone()
           : mapping::BuildMapFromTrajectory(mapped_scans, trajectory, grid_options, &insert_ms);
 
@@ -150,10 +226,13 @@ int RunMapCommand(int argc, char** argv) {
   report.method = method;
   report.motion = motion;
   report.seed = static_cast<unsigned long long>(seed);
+  report.config_path = parser.Get("--config");
+  report.config_overrides = parser.GetAll("--set");
   report.scans_read = static_cast<int>(scans.size());
   report.scans_processed = static_cast<int>(trajectory.size());
   report.partial = partial;
   report.skipped_lines = log.skipped_lines;
+  report.reordered_messages = log.reordered_messages;
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
   if (method == "psm") {
@@ -191,6 +270,13 @@ int RunMapCommand(int argc, char** argv) {
     std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",
                 log_path.c_str(), report.scans_processed, report.log_duration_s, method.c_str(),
                 wall.ElapsedSeconds(), report.per_scan.mean_ms);
+    if (!report.method_counters.empty()) {
+      std::string counters = method + ":";
+      for (const auto& [name, value] : report.method_counters)
+        counters += " " + name + " " + Num(value) + ",";
+      counters.pop_back();
+      std::printf("%s\n", counters.c_str());
+    }
     std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json}\n",
                 out.c_str());
   }

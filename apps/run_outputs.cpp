@@ -19,10 +19,17 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.Key("method").Value(report.method);
   json.Key("motion").Value(report.motion);
   json.Key("seed").Value(static_cast<long long>(report.seed));
+  if (!report.config_path.empty()) json.Key("config").Value(report.config_path);
+  if (!report.config_overrides.empty()) {
+    json.Key("config_overrides").BeginArray();
+    for (const std::string& assignment : report.config_overrides) json.Value(assignment);
+    json.EndArray();
+  }
   json.Key("partial").Value(report.partial);
   json.Key("scans_read").Value(report.scans_read);
   json.Key("scans_processed").Value(report.scans_processed);
   json.Key("skipped_lines").Value(report.skipped_lines);
+  json.Key("reordered_messages").Value(report.reordered_messages);
   json.Key("log_duration_s").Value(report.log_duration_s);
   json.Key("wall_time_s").Value(report.wall_time_s);
   json.Key("real_time_factor")
@@ -31,6 +38,8 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.Key("mean").Value(report.per_scan.mean_ms);
   json.Key("median").Value(report.per_scan.median_ms);
   json.Key("max").Value(report.per_scan.max_ms);
+  json.Key("first_tenth_mean").Value(report.per_scan.first_tenth_mean_ms);
+  json.Key("last_tenth_mean").Value(report.per_scan.last_tenth_mean_ms);
   json.EndObject();
   json.Key("peak_memory_mib").Value(PeakRssMiB());
   json.Key("particles").Value(report.particles);

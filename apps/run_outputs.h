@@ -28,9 +28,13 @@ struct RunReport {
   std::string method;
   std::string motion;
   unsigned long long seed = 0;
+  // The --config file ("" without one) and the --set assignments, in order.
+  std::string config_path;
+  std::vector<std::string> config_overrides;
   int scans_read = 0;
   int scans_processed = 0;
   int skipped_lines = 0;
+  int reordered_messages = 0;
   double log_duration_s = 0.0;
   double wall_time_s = 0.0;
   TimingSummary per_scan;  // the method's time per processed scan

@@ -45,7 +45,7 @@ for log in "${logs[@]}"; do
       read -r wall rss_kib <"$dir.time"
       report=$dir/report.json
       mean=$(grep -A1 '"ms_per_scan"' "$report" | tail -1 | sed 's/.*: //; s/,//')
-      max=$(grep -A3 '"ms_per_scan"' "$report" | grep '"max"' | sed 's/.*: //')
+      max=$(grep -A3 '"ms_per_scan"' "$report" | grep '"max"' | sed 's/.*: //; s/,//')
       rtf=$(json_number "$report" real_time_factor)
       evaluation=$("$hslam" evaluate --trajectory "$dir/trajectory.tum" \
         --relations "$data/$log.relations")

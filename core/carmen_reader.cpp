@@ -46,24 +46,6 @@ float ToRange(double value) {
   return range > 0.0f ? range : kInvalid;
 }
 
-// `text` with each control character shown as \xNN: a token quoted in a warning may hold
-// a carriage return or a NUL, and a warning must stay one line.
-std::string Printable(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte != 0x7f) {
-      out += c;
-      continue;
-    }
-    char escaped[8];
-    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
-    out += escaped;
-  }
-  return out;
-}
-
 class LineParser {
  public:
   LineParser(const Tokens& tokens, SensorLog* log) : tokens_(tokens), log_(log) {}
@@ -307,7 +289,7 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
       continue;
     }
     const std::string message =
-        path + ":" + std::to_string(reader->line_number()) + ": " + Printable(why);
+        path + ":" + std::to_string(reader->line_number()) + ": " + PrintableText(why);
     if (options.strict) return Status::InvalidInput(message);
     ++log->skipped_lines;
     if (static_cast<int>(log->warnings.size()) < options.max_kept_warnings)
@@ -323,6 +305,14 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
 
   ResolveLegacyLaserParameters(log);
   const auto by_time = [](const auto& a, const auto& b) { return a.time_s < b.time_s; };
+  const auto count_backwards = [](const auto& messages) {
+    int count = 0;
+    for (std::size_t i = 1; i < messages.size(); ++i)
+      count += messages[i].time_s < messages[i - 1].time_s;
+    return count;
+  };
+  log->reordered_messages =
+      count_backwards(log->scans) + count_backwards(log->odometry) + count_backwards(log->imu);
   std::stable_sort(log->scans.begin(), log->scans.end(), by_time);
   std::stable_sort(log->odometry.begin(), log->odometry.end(), by_time);
   std::stable_sort(log->imu.begin(), log->imu.end(), by_time);

@@ -10,27 +10,7 @@
 #include "core/text_parsing.h"
 
 namespace hslam {
-namespace {
-
-// `text` with each control character shown as \xNN, so that an error stays one line (a
-// tag may hold a carriage return or a NUL).
-std::string Printable(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte != 0x7f) {
-      out += c;
-      continue;
-    }
-    char escaped[8];
-    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
-    out += escaped;
-  }
-  return out;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 std::string FormatG2o(const G2oGraph& graph) {
   std::string out;
@@ -109,7 +89,7 @@ Status ReadG2o(const std::string& path, G2oGraph* graph) {
         graph->fixed.push_back(id);
       }
     } else {
-      return Status::InvalidInput(where + "unsupported g2o element '" + Printable(tag) +
+      return Status::InvalidInput(where + "unsupported g2o element '" + PrintableText(tag) +
                                   "' (only VERTEX_SE2, EDGE_SE2, FIX)");
     }
   }

@@ -19,6 +19,12 @@ TimingSummary Summarize(std::vector<double> durations_ms) {
   summary.count = static_cast<int>(durations_ms.size());
   summary.total_ms = std::accumulate(durations_ms.begin(), durations_ms.end(), 0.0);
   summary.mean_ms = summary.total_ms / summary.count;
+  // Before the reordering below: the first and last tenth in time order.
+  const int tenth = std::max(1, summary.count / 10);
+  summary.first_tenth_mean_ms =
+      std::accumulate(durations_ms.begin(), durations_ms.begin() + tenth, 0.0) / tenth;
+  summary.last_tenth_mean_ms =
+      std::accumulate(durations_ms.end() - tenth, durations_ms.end(), 0.0) / tenth;
   const auto middle = durations_ms.begin() + summary.count / 2;
   std::nth_element(durations_ms.begin(), middle, durations_ms.end());
   summary.median_ms = *middle;

@@ -29,6 +29,10 @@ struct TimingSummary {
   double median_ms = 0.0;
   double max_ms = 0.0;
   double total_ms = 0.0;
+  // Means over the first and the last tenth of the durations (in the given order): a run
+  // that slows down over time shows it here.
+  double first_tenth_mean_ms = 0.0;
+  double last_tenth_mean_ms = 0.0;
 };
 TimingSummary Summarize(std::vector<double> durations_ms);
 

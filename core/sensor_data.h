@@ -72,6 +72,9 @@ struct SensorLog {
   std::map<std::string, int> message_counts;  // per message type, as read
   bool odometry_from_scans = false;           // no ODOM lines: taken from the laser messages
   int skipped_lines = 0;
+  // Messages whose time stamp was earlier than the previous message of their kind: the
+  // reader sorts each kind by time (stable, so repeated stamps keep the file's order).
+  int reordered_messages = 0;
   std::vector<std::string> warnings;  // the first few skipped lines, with file:line
 
   // Rebuilds `events` from the three vectors (stable by time, lasers after odometry at

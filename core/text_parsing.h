@@ -3,12 +3,33 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <string_view>
 #include <vector>
 
 namespace hslam {
 
 using Tokens = std::vector<std::string_view>;
+
+// `text` with each control character shown as \xNN, so that an error or warning quoting
+// it stays one line (a token may hold a carriage return or a NUL, and yaml-cpp quotes the
+// character it choked on raw).
+inline std::string PrintableText(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (byte >= 0x20 && byte != 0x7f) {
+      out += c;
+      continue;
+    }
+    char escaped[8];
+    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
+    out += escaped;
+  }
+  return out;
+}
 
 // Splits on spaces and tabs into `tokens` (views into `line`), reusing its storage.
 inline void Tokenize(std::string_view line, Tokens* tokens) {

@@ -69,8 +69,11 @@ struct FastSlamOptions {
   double prior_sigma_rad_per_metre = 0.02;
   // The prior sigmas are multiplied by this for --motion imu-velocity.
   double imu_prior_scale = 3.0;
-  // The refined pose is drawn from N(optimum, sample_scale² · information⁻¹).
-  double sample_scale = 1.0;
+  // The refined pose is drawn from N(optimum, sample_scale² · information⁻¹). Half the
+  // spread keeps enough diversity for resampling to choose from without adding jitter
+  // the map then absorbs: on intel / aces / fr079 (seeds 1-3) 0.5 gives 0.038-0.044 /
+  // 0.086-0.153 / 0.035-0.036 m, 1.0 gives 0.038-0.113 / 0.143-0.221 / 0.036 m.
+  double sample_scale = 0.5;
   // Noise of the motion model around the predicted motion: the proposal without
   // refinement, and where recovery starts its (widened) search.
   OdometryMotionModelOptions proposal{0.002, 0.0005, 0.002, 1e-4, 1e-4};

@@ -5,9 +5,19 @@
 #include "frontend/imu_integrator.h"
 
 namespace hslam::frontend {
+namespace {
+
+int CountFrontScans(const SensorLog& log) {
+  int count = 0;
+  for (const LaserScan& scan : log.scans) count += scan.sensor_id == 0 ? 1 : 0;
+  return count;
+}
+
+}  // namespace
 
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
-                   FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop) {
+                   FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop,
+                   const std::function<void(int done, int total)>* progress) {
   const MotionSource motion = filter->options().motion;
   const bool uses_imu = motion == MotionSource::kImuVelocity || motion == MotionSource::kImuPsm;
   if (motion == MotionSource::kOdometry && log.odometry.empty())
@@ -22,6 +32,7 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
   ImuIntegrator imu;
   int updates_seen = 0;
   std::size_t scan_number = 0;
+  const int total = progress != nullptr ? CountFrontScans(log) : 0;
   for (const SensorLog::Event& event : log.events) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     if (event.kind == SensorLog::Kind::kImu) {
@@ -57,6 +68,7 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
     }
     filter->AddScan(scan, input);
     if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
+    if (progress != nullptr) (*progress)(static_cast<int>(scan_number), total);
   }
   return Status::Ok();
 }

@@ -2,6 +2,7 @@
 #define HSLAM_FRONTEND_FASTSLAM_RUNNER_H_
 
 #include <atomic>
+#include <functional>
 #include <vector>
 
 #include "core/sensor_data.h"
@@ -16,10 +17,12 @@ namespace hslam::frontend {
 // (odometry), by nothing (laser) or by IMU dead reckoning (imu-psm), or IMU dead reckoning
 // alone (imu-velocity). Records the time per scan in `scan_ms` when given. Stops early,
 // with the scans so far processed, when `stop` becomes true. Fails (nothing processed)
-// when the log lacks what the motion source needs.
+// when the log lacks what the motion source needs. `progress`, when given, is called
+// after each scan with (scans done, front-laser scans in the log).
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, std::vector<double>* scan_ms = nullptr,
-                   const std::atomic<bool>* stop = nullptr);
+                   const std::atomic<bool>* stop = nullptr,
+                   const std::function<void(int done, int total)>* progress = nullptr);
 
 }  // namespace hslam::frontend
 

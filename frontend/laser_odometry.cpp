@@ -113,8 +113,10 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
         std::abs(disagreement.yaw) <= options_.odometry_glitch_rad) {
       const Pose2 alternative_guess = Between(reference_pose_, *extrapolated);
       const PsmResult alternative = matcher_.Match(reference_, current_, alternative_guess);
-      // Only a clearly better fit overrules odometry: in a symmetric room a wrong match
-      // can fit about as well as the right one.
+      // A converged odometry-seeded match is overruled only by a clearly better fit: in a
+      // symmetric room a wrong match can fit about as well as the right one. (Treating an
+      // unconverged one the same loses most of fr079's odometry jumps: its frontend
+      // relation error grows from 0.036 to 0.70 m.)
       if (alternative.ok() &&
           (!last_match_.ok() ||
            alternative.error_m < options_.odometry_overrule_ratio * last_match_.error_m)) {
@@ -173,13 +175,17 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
 
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
                             LaserOdometryStats* stats, std::vector<double>* scan_ms,
-                            const std::atomic<bool>* stop) {
+                            const std::atomic<bool>* stop,
+                            const std::function<void(int done, int total)>* progress) {
   LaserOdometry odometry(options);
   const Trajectory wheel = OdometryAtScans(log);  // empty without odometry
   Trajectory trajectory;
   trajectory.reserve(log.scans.size());
   if (scan_ms != nullptr) scan_ms->reserve(log.scans.size());
   size_t index = 0;
+  int total = 0;
+  if (progress != nullptr)
+    for (const LaserScan& scan : log.scans) total += scan.sensor_id == 0 ? 1 : 0;
   for (const LaserScan& scan : log.scans) {
     if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
     if (scan.sensor_id != 0) continue;
@@ -189,6 +195,7 @@ Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& op
     ++index;
     trajectory.push_back({scan.time_s, odometry.Process(scan, wheel_pose)});
     if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
+    if (progress != nullptr) (*progress)(static_cast<int>(index), total);
   }
   *stats = odometry.stats();
   return trajectory;

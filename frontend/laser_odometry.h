@@ -2,6 +2,7 @@
 #define HSLAM_FRONTEND_LASER_ODOMETRY_H_
 
 #include <atomic>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -107,10 +108,12 @@ class LaserOdometry {
 // Laser odometry over every front-laser scan of `log`, seeded by the odometry each scan
 // carries (or by ODOM) when options.use_odometry: one pose per scan, at its time. Fills
 // `stats` and, if given, the time per scan in `scan_ms`. Stops early, with the poses so
-// far, when `stop` becomes true.
+// far, when `stop` becomes true. `progress`, when given, is called after each scan with
+// (scans done, front-laser scans in the log).
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
                             LaserOdometryStats* stats, std::vector<double>* scan_ms = nullptr,
-                            const std::atomic<bool>* stop = nullptr);
+                            const std::atomic<bool>* stop = nullptr,
+                            const std::function<void(int done, int total)>* progress = nullptr);
 
 }  // namespace hslam::frontend
 

@@ -63,7 +63,8 @@ for target in "${targets[@]}"; do
     -print_final_stats=1 -artifact_prefix="$findings/" "$work" "$build/seeds/$seeds" \
     >"$log" 2>&1 || rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
-  summary="$target: ${runs:-?} executions in $((SECONDS - start)) s, $(find "$work" -type f | wc -l) inputs"
+  inputs=$(find "$work" -type f | wc -l)
+  summary="$target: ${runs:-?} executions in $((SECONDS - start)) s, $inputs inputs"
   if ((rc == 0)); then
     echo "run_fuzzers: $summary, nothing found"
   else

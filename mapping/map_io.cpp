@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/file_io.h"
+#include "core/text_parsing.h"
 
 namespace hslam::mapping {
 namespace {
@@ -85,25 +86,6 @@ std::string Describe(const YAML::Node& node) {
   if (node.IsSequence()) return "a list";
   if (node.IsMap()) return "a map";
   return "nothing";
-}
-
-// `text` with each control character shown as \xNN, so that an error stays one line: a
-// YAML value or an image name may hold a newline, and yaml-cpp quotes the offending
-// character raw ("unknown escape character: " and a newline for a quoted "\" line break).
-std::string Printable(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (const char c : text) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte >= 0x20 && byte != 0x7f) {
-      out += c;
-      continue;
-    }
-    char escaped[8];
-    std::snprintf(escaped, sizeof(escaped), "\\x%02x", byte);
-    out += escaped;
-  }
-  return out;
 }
 
 bool Present(const YAML::Node& node) { return node.IsDefined() && !node.IsNull(); }
@@ -355,8 +337,8 @@ Status ReadMapFiles(const std::string& yaml_path, MapImage* map) {
   const Status status = ReadMap(yaml_path, map);
   if (status.ok()) return status;
   return status.code() == Status::Code::kInternal
-             ? Status::Internal(Printable(status.message()))
-             : Status::InvalidInput(Printable(status.message()));
+             ? Status::Internal(PrintableText(status.message()))
+             : Status::InvalidInput(PrintableText(status.message()));
 }
 
 cv::Mat TrinaryImage(const MapImage& map) {

@@ -85,5 +85,23 @@ TEST(ArgumentParserTest, HelpListsEveryOptionWithDefaults) {
     EXPECT_NE(help.find(needle), std::string::npos) << needle << "\n" << help;
 }
 
+TEST(ArgumentParserTest, RepeatedOptionKeepsEveryValueInOrder) {
+  ArgumentParser parser = MakeParser();
+  parser.AddRepeatedOption("--set", "KEY=VALUE", "override one key");
+  Argv args({"hslam", "map", "log", "--out", "d", "--set", "a.b=1", "--set=c=2", "--set", "a.b=3"});
+  ASSERT_TRUE(parser.Parse(args.argc(), args.argv(), 2).ok());
+  EXPECT_EQ(parser.GetAll("--set"), (std::vector<std::string>{"a.b=1", "c=2", "a.b=3"}));
+  EXPECT_EQ(parser.Get("--set"), "a.b=3");
+  EXPECT_TRUE(parser.GetAll("--particles").empty());
+  EXPECT_NE(parser.Help().find("[--set KEY=VALUE ...]"), std::string::npos) << parser.Help();
+
+  ArgumentParser unused = MakeParser();
+  unused.AddRepeatedOption("--set", "KEY=VALUE", "override one key");
+  Argv plain({"hslam", "map", "log", "--out", "d"});
+  ASSERT_TRUE(unused.Parse(plain.argc(), plain.argv(), 2).ok());
+  EXPECT_FALSE(unused.Has("--set"));
+  EXPECT_TRUE(unused.GetAll("--set").empty());
+}
+
 }  // namespace
 }  // namespace hslam::apps

@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <thread>
 
@@ -18,9 +20,10 @@ namespace {
 
 using testing::TemporaryDirectory;
 
-// Starts hslam with `arguments`, sends `signal_number` after `delay`, returns the exit
-// status as waitpid reports it.
-int RunAndSignal(const std::vector<std::string>& arguments, std::chrono::milliseconds delay,
+// Starts hslam with `arguments` (progress lines on, stderr to `stderr_path`), sends
+// `signal_number` once the first progress line shows that scans are being processed (or
+// after 120 s), and returns the exit status as waitpid reports it.
+int RunAndSignal(const std::vector<std::string>& arguments, const std::string& stderr_path,
                  int signal_number) {
   std::vector<char*> argv;
   const std::string binary = testing::HslamBinary();
@@ -29,10 +32,15 @@ int RunAndSignal(const std::vector<std::string>& arguments, std::chrono::millise
   argv.push_back(nullptr);
   const pid_t pid = fork();
   if (pid == 0) {
+    setenv("HSLAM_PROGRESS_INTERVAL_S", "0", 1);
+    if (FILE* err = std::freopen(stderr_path.c_str(), "w", stderr); err == nullptr) _exit(126);
     execv(binary.c_str(), argv.data());
     _exit(127);
   }
-  std::this_thread::sleep_for(delay);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (std::chrono::steady_clock::now() < deadline &&
+         testing::ReadTextFile(stderr_path).find(" scans (") == std::string::npos)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   kill(pid, signal_number);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -46,6 +54,7 @@ void ExpectPartialOutputs(const std::string& dir) {
   EXPECT_NE(report.find("\"partial\": true"), std::string::npos) << report;
   Trajectory trajectory;
   ASSERT_TRUE(ReadTumTrajectory(dir + "/trajectory.tum", &trajectory).ok());
+  EXPECT_GT(trajectory.size(), 0u);      // the signal came while scans were processed
   EXPECT_LT(trajectory.size(), 13631u);  // stopped before the end of the log
   mapping::MapImage map;
   EXPECT_TRUE(mapping::ReadMapFiles(dir + "/map.yaml", &map).ok());
@@ -58,8 +67,8 @@ TEST(InterruptTest, SigintWritesPartialOutputsOfTheFrontend) {
   HSLAM_REQUIRE_DATA("radish/intel.clf.bz2", log_path);
   TemporaryDirectory dir;
   const int status =
-      RunAndSignal({"map", log_path, "--method", "frontend", "--quiet", "--out", dir.File("run")},
-                   std::chrono::milliseconds(4000), SIGINT);
+      RunAndSignal({"map", log_path, "--method", "frontend", "--out", dir.File("run")},
+                   dir.File("stderr.txt"), SIGINT);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 130);
   ExpectPartialOutputs(dir.File("run"));
@@ -68,9 +77,9 @@ TEST(InterruptTest, SigintWritesPartialOutputsOfTheFrontend) {
 TEST(InterruptTest, SigtermWritesPartialOutputsOfLaserOnlyFrontend) {
   HSLAM_REQUIRE_DATA("radish/intel.clf.bz2", log_path);
   TemporaryDirectory dir;
-  const int status = RunAndSignal({"map", log_path, "--method", "frontend", "--motion", "laser",
-                                   "--quiet", "--out", dir.File("run")},
-                                  std::chrono::milliseconds(3000), SIGTERM);
+  const int status = RunAndSignal(
+      {"map", log_path, "--method", "frontend", "--motion", "laser", "--out", dir.File("run")},
+      dir.File("stderr.txt"), SIGTERM);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
   EXPECT_EQ(WEXITSTATUS(status), 130);
   ExpectPartialOutputs(dir.File("run"));

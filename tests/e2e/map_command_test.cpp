@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "core/trajectory_io.h"
@@ -186,6 +187,92 @@ TEST(MapCommandFrontendTest, BadFilterOptionsAreUsageErrors) {
   // The corridor log has no IMU messages.
   EXPECT_EQ(RunHslam(base + "--method frontend --motion imu-velocity", nullptr, &err), 2);
   EXPECT_NE(err.find("no IMU"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace hslam
+
+namespace hslam {
+namespace {
+
+TEST(MapCommandConfigTest, ConfigFileAndSetOverridesReachTheRun) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("log.clf"), CorridorLog(60));
+  const std::string base = "map " + dir.File("log.clf") + " --method frontend --quiet ";
+  std::string err;
+  testing::WriteTextFile(dir.File("bad.yaml"), "frontend:\n  particles:\n    cuont: 7\n");
+  EXPECT_EQ(RunHslam(base + "--config " + dir.File("bad.yaml") + " --out " + dir.File("o"), nullptr,
+                     &err),
+            2);
+  EXPECT_NE(err.find("bad.yaml:3:5: unknown key 'frontend.particles.cuont'"), std::string::npos)
+      << err;
+  EXPECT_EQ(RunHslam(base + "--set frontend.energy_c=abc --out " + dir.File("o"), nullptr, &err),
+            2);
+  EXPECT_NE(err.find("frontend.energy_c"), std::string::npos) << err;
+
+  testing::WriteTextFile(dir.File("good.yaml"), "frontend:\n  particles:\n    count: 9\n");
+  ASSERT_EQ(RunHslam(base + "--config " + dir.File("good.yaml") +
+                         " --set frontend.particles.count=7 --out " + dir.File("set"),
+                     nullptr, &err),
+            0)
+      << err;
+  std::string report = testing::ReadTextFile(dir.File("set/report.json"));
+  EXPECT_NE(report.find("\"particles\": 7"), std::string::npos) << report;
+  EXPECT_NE(report.find("\"config\": \"" + dir.File("good.yaml") + "\""), std::string::npos)
+      << report;
+  EXPECT_NE(report.find("\"frontend.particles.count=7\""), std::string::npos) << report;
+  // An explicit flag wins over the file and --set.
+  ASSERT_EQ(
+      RunHslam(base + "--config " + dir.File("good.yaml") +
+                   " --set frontend.particles.count=7 --particles 5 --out " + dir.File("flag"),
+               nullptr, &err),
+      0)
+      << err;
+  report = testing::ReadTextFile(dir.File("flag/report.json"));
+  EXPECT_NE(report.find("\"particles\": 5"), std::string::npos) << report;
+  // The dumped defaults give the same trajectory as no configuration at all.
+  std::string dump;
+  ASSERT_EQ(RunHslam("config --dump", &dump, &err), 0) << err;
+  testing::WriteTextFile(dir.File("default.yaml"), dump);
+  ASSERT_EQ(RunHslam(base + "--out " + dir.File("plain"), nullptr, &err), 0) << err;
+  ASSERT_EQ(
+      RunHslam(base + "--config " + dir.File("default.yaml") + " --out " + dir.File("default"),
+               nullptr, &err),
+      0)
+      << err;
+  EXPECT_EQ(testing::ReadTextFile(dir.File("plain/trajectory.tum")),
+            testing::ReadTextFile(dir.File("default/trajectory.tum")));
+}
+
+// stderr is a file here, not a terminal: plain progress lines, every
+// HSLAM_PROGRESS_INTERVAL_S seconds (0: after every scan); none with --quiet.
+TEST(MapCommandConfigTest, ProgressLinesOnStderrUnlessQuiet) {
+  TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("log.clf"), CorridorLog(60));
+  const std::string base = "map " + dir.File("log.clf") + " --method psm --out " + dir.File("o");
+  std::string out, err;
+  ASSERT_EQ(setenv("HSLAM_PROGRESS_INTERVAL_S", "0", 1), 0);
+  const int code = RunHslam(base, &out, &err);
+  std::string quiet_out, quiet_err;
+  const int quiet_code = RunHslam(base + " --quiet", &quiet_out, &quiet_err);
+  unsetenv("HSLAM_PROGRESS_INTERVAL_S");
+  ASSERT_EQ(code, 0) << err;
+  EXPECT_NE(err.find("hslam map: 30/60 scans (50 %), "), std::string::npos) << err;
+  EXPECT_NE(err.find("scans/s, ETA "), std::string::npos) << err;
+  EXPECT_NE(out.find("wrote " + dir.File("o")), std::string::npos) << out;
+  EXPECT_EQ(quiet_code, 0);
+  EXPECT_EQ(quiet_err, "");
+  EXPECT_EQ(quiet_out, "");
+  // At the default interval (10 s) a short run prints no progress.
+  ASSERT_EQ(RunHslam(base, nullptr, &err), 0);
+  EXPECT_EQ(err.find("scans/s"), std::string::npos) << err;
+  // --verbose says what was read and how it is mapped.
+  ASSERT_EQ(RunHslam(base + " --verbose", nullptr, &err), 0);
+  EXPECT_NE(err.find("hslam map: read " + dir.File("log.clf") + ": 60 front-laser scans"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("hslam map: method psm, motion odometry"), std::string::npos) << err;
+  EXPECT_EQ(RunHslam(base + " --verbose --quiet", nullptr, &err), 2);
 }
 
 }  // namespace

@@ -1,0 +1,656 @@
+#include "apps/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <sstream>
+
+namespace hslam::apps {
+namespace {
+
+// ---- Scalars: strict parsing (the whole text must be the value) and exact printing.
+
+bool ParseDouble(std::string text, double* out) {
+  if (!text.empty() && text[0] == '+') text.erase(0, 1);
+  double value = 0.0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end || !std::isfinite(value)) return false;
+  *out = value;
+  return true;
+}
+
+template <typename Integer>
+bool ParseInteger(const std::string& text, Integer* out) {
+  Integer value = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (text.empty() || ec != std::errc() || ptr != end) return false;
+  *out = value;
+  return true;
+}
+
+// The shortest text that reads back as the same double, with ".0" on whole numbers so
+// the key's type shows.
+std::string FormatDouble(double value) {
+  char buffer[64];
+  const auto [ptr, ec] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  std::string text(buffer, ec == std::errc() ? ptr : buffer);
+  if (text.find_first_of(".eEn") == std::string::npos) text += ".0";
+  return text;
+}
+
+bool ParseFusionMode(const std::string& name, frontend::FusedPredictionMode* out) {
+  if (name == "per-direction")
+    *out = frontend::FusedPredictionMode::kPerDirection;
+  else if (name == "scalar")
+    *out = frontend::FusedPredictionMode::kScalar;
+  else
+    return false;
+  return true;
+}
+
+const char* FusionModeName(frontend::FusedPredictionMode mode) {
+  return mode == frontend::FusedPredictionMode::kScalar ? "scalar" : "per-direction";
+}
+
+// ---- The schema: every key, bound to a field of one HslamConfig.
+
+struct Field {
+  std::string path;     // dotted: "frontend.particles.count"
+  std::string comment;  // one line, written above the key
+  std::string expects;  // for errors: "a number", "one of energy|likelihood-field"
+  std::function<bool(const std::string&)> set;  // false when the text does not fit
+  std::function<std::string()> get;             // the value as YAML text
+};
+
+struct Section {
+  std::string path;
+  std::string comment;
+};
+
+class Schema {
+ public:
+  explicit Schema(HslamConfig* config);
+
+  const std::vector<Field>& fields() const { return fields_; }
+  const Field* Find(const std::string& path) const {
+    for (const Field& field : fields_)
+      if (field.path == path) return &field;
+    return nullptr;
+  }
+  // True when `path` names a section (some key lies below it).
+  bool IsSection(const std::string& path) const {
+    for (const Field& field : fields_)
+      if (field.path.compare(0, path.size() + 1, path + ".") == 0) return true;
+    return false;
+  }
+  const std::string* SectionComment(const std::string& path) const {
+    for (const Section& section : sections_)
+      if (section.path == path) return &section.comment;
+    return nullptr;
+  }
+
+ private:
+  void Begin(const std::string& name, const std::string& comment) {
+    prefix_.push_back(name);
+    sections_.push_back({Path(""), comment});
+    sections_.back().path.pop_back();  // the trailing '.'
+  }
+  void End() { prefix_.pop_back(); }
+  std::string Path(const std::string& key) const {
+    std::string path;
+    for (const std::string& part : prefix_) path += part + ".";
+    return path + key;
+  }
+
+  void Number(const std::string& key, double* value, const std::string& comment) {
+    fields_.push_back({Path(key), comment, "a number",
+                       [value](const std::string& text) { return ParseDouble(text, value); },
+                       [value] { return FormatDouble(*value); }});
+  }
+  void Integer(const std::string& key, int* value, const std::string& comment) {
+    fields_.push_back({Path(key), comment, "an integer",
+                       [value](const std::string& text) { return ParseInteger(text, value); },
+                       [value] { return std::to_string(*value); }});
+  }
+  void Unsigned(const std::string& key, std::uint64_t* value, const std::string& comment) {
+    fields_.push_back({Path(key), comment, "a non-negative integer",
+                       [value](const std::string& text) { return ParseInteger(text, value); },
+                       [value] { return std::to_string(*value); }});
+  }
+  void Boolean(const std::string& key, bool* value, const std::string& comment) {
+    fields_.push_back({Path(key), comment, "true or false",
+                       [value](const std::string& text) {
+                         if (text != "true" && text != "false") return false;
+                         *value = text == "true";
+                         return true;
+                       },
+                       [value] { return std::string(*value ? "true" : "false"); }});
+  }
+  template <typename Enum>
+  void Choice(const std::string& key, Enum* value, bool (*parse)(const std::string&, Enum*),
+              const char* (*name)(Enum), const std::string& choices, const std::string& comment) {
+    fields_.push_back({Path(key), comment, "one of " + choices,
+                       [value, parse](const std::string& text) { return parse(text, value); },
+                       [value, name] { return std::string(name(*value)); }});
+  }
+
+  void AddPsm(frontend::PsmOptions* o);
+  void AddLaserOdometry(frontend::LaserOdometryOptions* o);
+  void AddFrontend(frontend::FastSlamOptions* o);
+  void AddGrid(mapping::OccupancyGridOptions* o);
+  void AddLocalization(frontend::MonteCarloLocalizationOptions* o);
+  void AddReader(CarmenReaderOptions* o);
+  void AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o);
+  void AddLikelihoodField(mapping::LikelihoodFieldOptions* o);
+
+  std::vector<std::string> prefix_;
+  std::vector<Field> fields_;
+  std::vector<Section> sections_;
+};
+
+Schema::Schema(HslamConfig* config) {
+  Begin("psm", "Polar Scan Matching (Diosi & Kleeman 2007): the scan matcher of psm and frontend.");
+  AddPsm(&config->laser_odometry.psm);
+  End();
+  Begin("laser_odometry", "Laser odometry: chained PSM against a kept reference scan.");
+  AddLaserOdometry(&config->laser_odometry);
+  End();
+  Begin("frontend", "The FastSLAM particle filter of --method frontend (the first paper).");
+  AddFrontend(&config->frontend);
+  End();
+  Begin("grid", "The occupancy grid of every method (the frontend's grids too).");
+  AddGrid(&config->grid);
+  End();
+  Begin("localization", "Monte Carlo localization in a saved map (hslam localize).");
+  AddLocalization(&config->localization);
+  End();
+  Begin("reader", "The CARMEN log reader.");
+  AddReader(&config->reader);
+  End();
+}
+
+void Schema::AddPsm(frontend::PsmOptions* o) {
+  Number("max_range_m", &o->max_range_m,
+         "Readings beyond this are not used (metres); also capped by the scan's own max range.");
+  Number("min_range_m", &o->min_range_m,
+         "Readings closer than this are not used (metres: robot body, dust).");
+  Integer("median_window", &o->median_window,
+          "Median filter window on the ranges (odd; 1 disables): removes mixed pixels (§3.1).");
+  Number("segment_break_m", &o->segment_break_m,
+         "A segment breaks where range jump and extrapolation error exceed this (metres).");
+  Number("search_window_rad", &o->search_window_rad,
+         "Orientation search of the first orientation step: +- this (radians).");
+  Number("fine_search_window_rad", &o->fine_search_window_rad,
+         "Orientation search of the later steps, around the current estimate (radians).");
+  Number("max_error_m", &o->max_error_m,
+         "Range residuals above this are not associated (metres) ...");
+  Number("final_max_error_m", &o->final_max_error_m,
+         "... and above this after reduce_after_iterations iterations (metres).");
+  Number("weight_c_m2", &o->weight_c_m2,
+         "The constant C of w = C / (dr^2 + C) in the translation step (m^2, §3.3) ...");
+  Number("final_weight_c_m2", &o->final_weight_c_m2,
+         "... and its value after reduce_after_iterations iterations (m^2).");
+  Integer("reduce_after_iterations", &o->reduce_after_iterations,
+          "Iterations after which max_error_m and weight_c_m2 take their final values.");
+  Integer("max_iterations", &o->max_iterations, "Iteration limit of the PSM iterations.");
+  Number("converged_translation_m", &o->converged_translation_m,
+         "Converged: the pose changed less than this (metres) ...");
+  Number("converged_rotation_rad", &o->converged_rotation_rad, "... and this (radians) ...");
+  Integer("converged_steps", &o->converged_steps,
+          "... for this many consecutive iterations (the refinement's last step too).");
+  Integer("refine_iterations", &o->refine_iterations,
+          "Gauss-Newton point-to-line steps after the PSM iterations (0: plain PSM).");
+  Integer("min_associated", &o->min_associated,
+          "A match needs at least this many associated bearings to be trusted ...");
+  Number("min_associated_fraction", &o->min_associated_fraction,
+         "... and this share of the current scan's valid points associated.");
+  Number("range_sigma_floor_m", &o->range_sigma_floor_m,
+         "Range noise floor of the covariance (metres): smaller residuals add no certainty.");
+  Number("corridor_information_ratio", &o->corridor_information_ratio,
+         "Corridor: the weakest direction has below this share of the strongest's information.");
+}
+
+void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
+  Number("reference_distance_m", &o->reference_distance_m,
+         "The reference scan is replaced once the current scan is this far from it (metres) ...");
+  Number("reference_angle_rad", &o->reference_angle_rad,
+         "... or turned this much from it (radians) ...");
+  Number("reference_min_overlap", &o->reference_min_overlap,
+         "... or when fewer than this share of its points associate.");
+  Number("odometry_sigma_m", &o->odometry_sigma_m,
+         "Wheel-odometry guess: sigma_xy = sigma_m + sigma_per_metre * distance (metres) ...");
+  Number("odometry_sigma_per_metre", &o->odometry_sigma_per_metre,
+         "... growth of sigma_xy per metre (the constant-velocity guess counts 3x less certain).");
+  Number("odometry_sigma_rad", &o->odometry_sigma_rad,
+         "Its heading: sigma = rad + rad_per_metre * distance + rad_per_rad * |turn| (radians).");
+  Number("odometry_sigma_rad_per_metre", &o->odometry_sigma_rad_per_metre,
+         "... growth of the heading sigma per metre travelled.");
+  Number("odometry_sigma_rad_per_rad", &o->odometry_sigma_rad_per_rad,
+         "... growth of the heading sigma per radian turned.");
+  Number("gate_chi2", &o->gate_chi2,
+         "Matches further than this squared Mahalanobis distance from the guess are rejected.");
+  Number("odometry_glitch_m", &o->odometry_glitch_m,
+         "Odometry this far from the constant-velocity extrapolation (metres) is suspect ...");
+  Number("odometry_glitch_rad", &o->odometry_glitch_rad,
+         "... while the headings agree within this (radians): the scan is also matched from it.");
+  Number("odometry_overrule_ratio", &o->odometry_overrule_ratio,
+         "That match wins if the odometry-seeded one failed or its e_psm is below this share.");
+  Number("odometry_glitch_max_gap_s", &o->odometry_glitch_max_gap_s,
+         "The glitch check runs only when the previous scan is at most this old (seconds).");
+  Number("max_speed_mps", &o->max_speed_mps,
+         "Speed cap of the constant-velocity extrapolation (m/s).");
+  Number("max_yaw_rate_radps", &o->max_yaw_rate_radps,
+         "Turn-rate cap of the constant-velocity extrapolation (rad/s).");
+}
+
+void Schema::AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o) {
+  Number("alpha1", &o->alpha1, "alpha1: rotation noise from rotation (variance per rad^2).");
+  Number("alpha2", &o->alpha2, "alpha2: rotation noise from translation (rad^2 per m^2).");
+  Number("alpha3", &o->alpha3, "alpha3: translation noise from translation (per m^2).");
+  Number("alpha4", &o->alpha4, "alpha4: translation noise from rotation (m^2 per rad^2).");
+  Number("min_translation_m", &o->min_translation_m,
+         "Motions shorter than this (metres) have no direction: the whole turn is rot2.");
+}
+
+void Schema::AddFrontend(frontend::FastSlamOptions* o) {
+  Begin("particles", "The particle set.");
+  Integer("count", &o->particles.count, "Number of particles N (--particles).");
+  Number("resample_threshold", &o->particles.resample_threshold,
+         "Resample when N_eff < resample_threshold * N (0: never, 1: almost always).");
+  End();
+  Choice("motion", &o->motion, frontend::ParseMotionSource, frontend::MotionSourceName,
+         "odometry|laser|imu-velocity|imu-psm",
+         "odometry|laser|imu-velocity|imu-psm (--motion; the psm method: odometry or laser).");
+  Choice("measurement", &o->measurement, frontend::ParseMeasurementModel,
+         frontend::MeasurementModelName, "energy|likelihood-field",
+         "Particle weights: energy (Eq. 2) or likelihood-field (--measurement).");
+  Choice("map_mode", &o->map_mode, frontend::ParseMapMode, frontend::MapModeName,
+         "weighted|per-particle",
+         "weighted (one grid, Eq. 2) or per-particle (one grid each; --map-mode).");
+  Unsigned("seed", &o->seed, "Seeds every random draw: same seed, input and options, same output.");
+  Number("update_distance_m", &o->update_distance_m,
+         "The filter updates once the robot moved this far since the last update (metres) ...");
+  Number("update_angle_rad", &o->update_angle_rad,
+         "... or turned this much (radians); scans in between follow the motion track ...");
+  Number("update_interval_s", &o->update_interval_s,
+         "... and at least this often while the robot stands still (seconds; 0: never).");
+  Number("prior_sigma_m", &o->prior_sigma_m,
+         "Refinement prior: sigma_xy = prior_sigma_m + prior_sigma_per_metre * distance ...");
+  Number("prior_sigma_per_metre", &o->prior_sigma_per_metre,
+         "... growth of the prior's sigma_xy per metre travelled.");
+  Number("prior_sigma_rad", &o->prior_sigma_rad,
+         "Prior heading sigma = rad + rad_per_rad * |turn| + rad_per_metre * distance ...");
+  Number("prior_sigma_rad_per_rad", &o->prior_sigma_rad_per_rad,
+         "... growth of the prior's heading sigma per radian turned.");
+  Number("prior_sigma_rad_per_metre", &o->prior_sigma_rad_per_metre,
+         "... growth of the prior's heading sigma per metre travelled.");
+  Number("imu_prior_scale", &o->imu_prior_scale,
+         "The prior sigmas are multiplied by this for --motion imu-velocity.");
+  Number("sample_scale", &o->sample_scale,
+         "The refined pose is drawn from N(optimum, sample_scale^2 * information^-1).");
+  Begin("proposal", "Odometry motion-model noise around the predicted motion (the proposal).");
+  AddOdometryMotionModel(&o->proposal);
+  End();
+  Begin("velocity", "The velocity motion model of --motion imu-velocity.");
+  Number("alpha1", &o->velocity.alpha1, "alpha1: translational-velocity noise from v.");
+  Number("alpha2", &o->velocity.alpha2, "alpha2: translational-velocity noise from w.");
+  Number("alpha3", &o->velocity.alpha3, "alpha3: rotational-velocity noise from v.");
+  Number("alpha4", &o->velocity.alpha4, "alpha4: rotational-velocity noise from w.");
+  Number("alpha5", &o->velocity.alpha5, "alpha5: final-rotation (gamma) noise from v.");
+  Number("alpha6", &o->velocity.alpha6, "alpha6: final-rotation (gamma) noise from w.");
+  End();
+  Number("recovery_noise_scale", &o->recovery_noise_scale,
+         "After the weights collapsed the proposal's variances are scaled by this squared.");
+  Begin("fusion", "Eq. 1: how odometry and PSM are combined (odometry motion only).");
+  Choice("mode", &o->fusion.mode, ParseFusionMode, FusionModeName, "per-direction|scalar",
+         "per-direction (information fusion) or scalar (the paper's Eq. 1 blend).");
+  Number("scan_gain_m", &o->fusion.scan_gain_m,
+         "K_p of Eq. 1 (metres): w_s = K_p / e_psm + |dtheta_odom| (scalar mode).");
+  Number("odometry_sigma_m", &o->fusion.odometry_sigma_m,
+         "Odometry (per-direction mode): sigma_xy = sigma_m + sigma_per_metre * distance ...");
+  Number("odometry_sigma_per_metre", &o->fusion.odometry_sigma_per_metre,
+         "... growth of sigma_xy per metre travelled.");
+  Number("odometry_sigma_rad", &o->fusion.odometry_sigma_rad,
+         "Heading: sigma = rad + rad_per_metre * distance + rad_per_rad * |turn| (radians).");
+  Number("odometry_sigma_rad_per_metre", &o->fusion.odometry_sigma_rad_per_metre,
+         "... growth of the heading sigma per metre travelled.");
+  Number("odometry_sigma_rad_per_rad", &o->fusion.odometry_sigma_rad_per_rad,
+         "... growth of the heading sigma per radian turned.");
+  Number("low_weight_sum_threshold", &o->fusion.low_weight_sum_threshold,
+         "Condition 1: a mean particle weight below this makes the prediction odometry alone.");
+  End();
+  Number("energy_c", &o->energy_c,
+         "Eq. 2: w_p = exp(-c E), E = e_psm + K_T e_position + K_R e_rotation; c per metre.");
+  Number("energy_k_t", &o->energy_k_t, "Eq. 2's K_T (refined pose's distance from prediction).");
+  Number("energy_k_r", &o->energy_k_r, "Eq. 2's K_R (refined pose's rotation from prediction).");
+  Begin("likelihood", "The likelihood field of --measurement likelihood-field.");
+  Number("sigma_m", &o->likelihood.sigma_m,
+         "Standard deviation of the hit Gaussian around the nearest obstacle (metres).");
+  Number("z_hit", &o->likelihood.z_hit, "Weight of the hit term.");
+  Number("z_rand", &o->likelihood.z_rand, "Weight of the uniform random term.");
+  Number("z_max_m", &o->likelihood.z_max_m, "Range of the uniform random term (metres).");
+  End();
+  Number("likelihood_scale", &o->likelihood_scale,
+         "log w += likelihood_scale * sum log p(z_i) - c (K_T e_position + K_R e_rotation).");
+  Boolean("refine", &o->refine, "Refine each sampled pose against the map before weighting it.");
+  Begin("matcher", "Scan-to-map refinement: Gauss-Newton on a distance map, prediction as prior.");
+  Integer("max_points", &o->matcher.max_points,
+          "At most this many end points of a scan are used (evenly spread over the hits).");
+  Number("max_range_m", &o->matcher.max_range_m,
+         "Hits farther than this from the laser are not used (metres).");
+  Integer("max_iterations", &o->matcher.max_iterations, "Gauss-Newton iterations at most ...");
+  Number("min_step_m", &o->matcher.min_step_m, "... stopping at a step below this (metres) ...");
+  Number("min_step_rad", &o->matcher.min_step_rad, "... and this (radians).");
+  Number("huber_m", &o->matcher.huber_m,
+         "Point-to-map distances above this get Huber weights (metres).");
+  Number("max_step_m", &o->matcher.max_step_m,
+         "Longer steps are scaled down to this (metres): the map is a good model only nearby ...");
+  Number("max_step_rad", &o->matcher.max_step_rad, "... and the same for the rotation (radians).");
+  Number("min_incidence_cos", &o->matcher.min_incidence_cos,
+         "Polar range error = map distance / cos(beam, normal), the cosine floored at this.");
+  Number("error_cap_m", &o->matcher.error_cap_m,
+         "Points whose polar range error exceeds this are not associated (metres).");
+  Number("inlier_distance_m", &o->matcher.inlier_distance_m,
+         "Points nearer to the map than this count as inliers (metres).");
+  Number("map_sigma_m", &o->matcher.map_sigma_m,
+         "Sigma of one point's distance to the map (metres, tempered): map against prior.");
+  End();
+  Begin("distance_map", "The distance map the refinement matches against.");
+  Number("half_size_m", &o->distance_map.half_size_m,
+         "Half side of the window (metres): useful laser range plus the largest pose error.");
+  Number("occupied_probability", &o->distance_map.occupied_probability,
+         "Cells known with p >= this are obstacles.");
+  Number("max_distance_m", &o->distance_map.max_distance_m,
+         "Distances are clipped here (metres): far from walls only the direction matters.");
+  End();
+  Number("map_gain", &o->map_gain,
+         "Eq. 2's K_m: the log-odds of one scan's insertion are scaled by K_m * w_p.");
+  Number("insertion_merge_m", &o->insertion_merge_m,
+         "Weighted map: particles within this distance (metres) ...");
+  Number("insertion_merge_rad", &o->insertion_merge_rad,
+         "... and this angle (radians) of each other are inserted once, weights summed.");
+  Integer("max_insertions", &o->max_insertions,
+          "Weighted map: at most this many poses inserted per update ...");
+  Number("min_insertion_share", &o->min_insertion_share,
+         "... those below this share of the weight dropped (the rest renormalised).");
+}
+
+void Schema::AddGrid(mapping::OccupancyGridOptions* o) {
+  Number("resolution_m", &o->resolution_m, "Side of one square cell (metres; --resolution).");
+  Number("hit_log_odds", &o->hit_log_odds,
+         "Log-odds added to the end cell of a beam that hit something (logit(0.7)).");
+  Number("miss_log_odds", &o->miss_log_odds,
+         "Log-odds added to each cell a beam passed through (logit(0.4)); negative.");
+  Number("min_log_odds", &o->min_log_odds,
+         "Lower clamp of a cell's log-odds, so the map can change its mind; |limit| < 4.");
+  Number("max_log_odds", &o->max_log_odds, "Upper clamp of a cell's log-odds; |limit| < 4.");
+  Number("max_range_m", &o->max_range_m,
+         "Returns beyond this are no-returns; no ray is traced further (metres, <= 8192 cells).");
+  Number("no_return_clear_m", &o->no_return_clear_m,
+         "No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.");
+}
+
+void Schema::AddLikelihoodField(mapping::LikelihoodFieldOptions* o) {
+  Number("sigma_hit_m", &o->sigma_hit_m,
+         "Standard deviation of the hit Gaussian around the nearest obstacle (metres).");
+  Number("z_hit", &o->z_hit, "Weight of the hit term (Table 6.3's z_hit).");
+  Number("z_rand", &o->z_rand,
+         "Weight of the uniform random term z_random / z_max; > 0 keeps scores finite.");
+  Number("max_distance_m", &o->max_distance_m,
+         "Obstacle distances are clipped here (metres); endpoints off the field get it.");
+  Number("occupied_probability", &o->occupied_probability,
+         "Grid cells known with p >= this are obstacles (fields built from grids).");
+  Integer("beam_stride", &o->beam_stride,
+          "Only every beam_stride-th beam (0, k, 2k, ...) is scored.");
+  Number("max_range_m", &o->max_range_m,
+         "Hits farther than this are skipped; also z_max of the random term (metres).");
+}
+
+void Schema::AddLocalization(frontend::MonteCarloLocalizationOptions* o) {
+  Integer("particles", &o->particles, "Particles while tracking (--particles).");
+  Integer("global_particles", &o->global_particles,
+          "Particles of a global localization, uniform over the free pixels.");
+  Number("update_distance_m", &o->update_distance_m,
+         "The filter updates once odometry moved this far since the last update (metres) ...");
+  Number("update_angle_rad", &o->update_angle_rad,
+         "... or turned this much (radians); scans in between advance by odometry.");
+  Number("initial_sigma_xy_m", &o->initial_sigma_xy_m,
+         "Tracking start: Gaussian spread around the given position (metres, 1 sigma) ...");
+  Number("initial_sigma_yaw_rad", &o->initial_sigma_yaw_rad, "... and heading (radians, 1 sigma).");
+  Number("resample_threshold", &o->resample_threshold,
+         "Resample when N_eff < resample_threshold * N.");
+  Number("log_likelihood_scale", &o->log_likelihood_scale,
+         "A scan's log-likelihood enters the weights multiplied by at most this ...");
+  Number("min_effective_fraction", &o->min_effective_fraction,
+         "... and by less where needed to keep N_eff >= this share of its value before.");
+  Number("hit_extension_cells", &o->hit_extension_cells,
+         "Hits are lengthened by this share of the map's pixel size (--hit-extension).");
+  Integer("min_scored_beams", &o->min_scored_beams,
+          "Scans with fewer scored beams than this only move the particles.");
+  Number("alpha_slow", &o->alpha_slow,
+         "Augmented MCL: rate of the slow average of the per-beam scan log-likelihood ...");
+  Number("alpha_fast", &o->alpha_fast,
+         "... and of the fast one; random particles replace max(0, 1 - exp(fast - slow)) ...");
+  Number("min_random_fraction", &o->min_random_fraction,
+         "... once that share exceeds this (small dips are noise) ...");
+  Number("max_random_fraction", &o->max_random_fraction, "... capped at this.");
+  Integer("lost_updates", &o->lost_updates,
+          "Lost: this many updates in a row far below l_slow restart globally (0: never) ...");
+  Number("lost_log_likelihood_drop", &o->lost_log_likelihood_drop,
+         "... far meaning l_fast more than this below l_slow (per beam).");
+  Number("collapse_sigma_xy_m", &o->collapse_sigma_xy_m,
+         "When every weight collapses, particles are jittered by this (metres, 1 sigma) ...");
+  Number("collapse_sigma_yaw_rad", &o->collapse_sigma_yaw_rad,
+         "... and this (radians, 1 sigma), and the weights restart uniform.");
+  Number("converged_radius_m", &o->converged_radius_m,
+         "Converged: the cloud's 2-sigma position radius is below this (metres) ...");
+  Number("converged_heading_rad", &o->converged_heading_rad,
+         "... and its 2-sigma circular heading spread below this (radians).");
+  Number("estimate_radius_m", &o->estimate_radius_m,
+         "The estimate: weighted mean of the particles this close to the heaviest (metres).");
+  Begin("motion", "Odometry motion noise, wider than the model's defaults.");
+  AddOdometryMotionModel(&o->motion);
+  End();
+  Begin("likelihood", "The measurement model while tracking.");
+  AddLikelihoodField(&o->likelihood);
+  End();
+  Begin("global_likelihood", "The measurement model of a global localization until it converges.");
+  AddLikelihoodField(&o->global_likelihood);
+  End();
+  Number("global_min_effective_fraction", &o->global_min_effective_fraction,
+         "Global localization: N_eff may fall at most to this share per update ...");
+  Number("global_roughening_xy_m", &o->global_roughening_xy_m,
+         "... and every particle is jittered by this per update (metres) ...");
+  Number("global_roughening_yaw_rad", &o->global_roughening_yaw_rad, "... and this (radians).");
+  Unsigned("seed", &o->seed, "Seed of the filter's random generator (--seed).");
+}
+
+void Schema::AddReader(CarmenReaderOptions* o) {
+  Boolean("strict", &o->strict,
+          "Fail on the first bad line instead of skipping it with a warning (--strict).");
+  Integer("max_kept_warnings", &o->max_kept_warnings,
+          "How many skipped-line warnings are kept verbatim (and printed).");
+}
+
+// ---- Loading.
+
+std::string Where(const std::string& path, const YAML::Mark& mark) {
+  if (mark.is_null()) return path + ": ";
+  return path + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1) + ": ";
+}
+
+const char* Describe(const YAML::Node& node) {
+  if (node.IsMap()) return "a mapping";
+  if (node.IsSequence()) return "a list";
+  return "nothing";
+}
+
+// "expects a number, got 'abc'".
+std::string TypeError(const Field& field, const std::string& text) {
+  return "expects " + field.expects + ", got '" + text + "'";
+}
+
+// Applies the mapping `node` (the section `section`, "" at the top) onto the schema.
+Status ApplyMapping(const Schema& schema, const YAML::Node& node, const std::string& section,
+                    const std::string& file) {
+  if (node.IsNull()) return Status::Ok();  // an empty section
+  if (!node.IsMap()) {
+    return Status::InvalidInput(
+        Where(file, node.Mark()) +
+        (section.empty() ? std::string("the configuration") : "'" + section + "'") +
+        " must be a mapping of keys, got " +
+        (node.IsScalar() ? "'" + node.Scalar() + "'" : Describe(node)));
+  }
+  std::set<std::string> seen;
+  for (const auto& entry : node) {
+    const YAML::Node& key_node = entry.first;
+    const YAML::Node& value = entry.second;
+    if (!key_node.IsScalar())
+      return Status::InvalidInput(Where(file, key_node.Mark()) + "keys must be plain names");
+    const std::string key = section.empty() ? key_node.Scalar() : section + "." + key_node.Scalar();
+    if (!seen.insert(key).second)
+      return Status::InvalidInput(Where(file, key_node.Mark()) + "duplicate key '" + key + "'");
+    if (const Field* field = schema.Find(key)) {
+      // A missing value's mark points past the key's line.
+      const YAML::Mark mark =
+          value.IsNull() || value.Mark().is_null() ? key_node.Mark() : value.Mark();
+      if (!value.IsScalar())
+        return Status::InvalidInput(Where(file, mark) + key + ": expects " + field->expects +
+                                    ", got " + Describe(value));
+      if (!field->set(value.Scalar()))
+        return Status::InvalidInput(Where(file, mark) + key + ": " +
+                                    TypeError(*field, value.Scalar()));
+    } else if (schema.IsSection(key)) {
+      if (Status s = ApplyMapping(schema, value, key, file); !s.ok()) return s;
+    } else {
+      return Status::InvalidInput(Where(file, key_node.Mark()) + "unknown key '" + key +
+                                  "' (hslam config --dump lists every key)");
+    }
+  }
+  return Status::Ok();
+}
+
+std::string Trim(const std::string& text) {
+  const size_t first = text.find_first_not_of(" \t");
+  if (first == std::string::npos) return "";
+  return text.substr(first, text.find_last_not_of(" \t") - first + 1);
+}
+
+}  // namespace
+
+frontend::FastSlamOptions HslamConfig::FilterOptions() const {
+  frontend::FastSlamOptions options = frontend;
+  options.grid = grid;
+  return options;
+}
+
+Status LoadConfigFile(const std::string& path, HslamConfig* config) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    return Status::InvalidInput(path + ": cannot read the configuration file");
+  } catch (const YAML::Exception& e) {
+    return Status::InvalidInput(Where(path, e.mark) + "YAML syntax error: " + e.msg);
+  }
+  const Schema schema(config);
+  if (Status s = ApplyMapping(schema, root, "", path); !s.ok()) return s;
+  return ValidateConfig(*config, path);
+}
+
+Status ApplyOverride(const std::string& assignment, HslamConfig* config) {
+  const size_t equals = assignment.find('=');
+  if (equals == std::string::npos)
+    return Status::InvalidInput("--set expects KEY=VALUE, got '" + assignment + "'");
+  const std::string key = Trim(assignment.substr(0, equals));
+  const std::string text = Trim(assignment.substr(equals + 1));
+  HslamConfig updated = *config;
+  const Schema schema(&updated);
+  const Field* field = schema.Find(key);
+  if (field == nullptr) {
+    if (schema.IsSection(key))
+      return Status::InvalidInput("--set " + assignment + ": '" + key +
+                                  "' is a section, not a key");
+    return Status::InvalidInput("--set " + assignment + ": unknown key '" + key +
+                                "' (hslam config --dump lists every key)");
+  }
+  if (!field->set(text))
+    return Status::InvalidInput("--set " + assignment + ": " + TypeError(*field, text));
+  *config = updated;
+  return Status::Ok();
+}
+
+Status ValidateConfig(const HslamConfig& config, const std::string& source) {
+  std::string why;
+  const auto fail = [&](const char* section) {
+    return Status::InvalidInput(source + ": " + section + ": " + why);
+  };
+  if (!config.laser_odometry.IsValid(&why)) return fail("psm/laser_odometry");
+  if (!config.FilterOptions().IsValid(&why)) return fail("frontend");
+  if (!config.grid.IsValid(&why)) return fail("grid");
+  if (!config.localization.IsValid(&why)) return fail("localization");
+  if (config.reader.max_kept_warnings < 0) {
+    why = "max_kept_warnings must be >= 0";
+    return fail("reader");
+  }
+  return Status::Ok();
+}
+
+Status BuildConfig(const std::string& path, const std::vector<std::string>& assignments,
+                   HslamConfig* config) {
+  *config = HslamConfig();
+  if (!path.empty())
+    if (Status s = LoadConfigFile(path, config); !s.ok()) return s;
+  for (const std::string& assignment : assignments)
+    if (Status s = ApplyOverride(assignment, config); !s.ok()) return s;
+  return assignments.empty() ? Status::Ok() : ValidateConfig(*config, "--set");
+}
+
+std::string DumpConfig(const HslamConfig& config) {
+  HslamConfig copy = config;
+  const Schema schema(&copy);
+  std::ostringstream out;
+  out << "# HybridSLAM configuration: every key with its value (hslam config --dump).\n"
+         "# Use with `hslam map --config FILE`; a file may hold any subset of the keys, the\n"
+         "# others keep their defaults. `--set section.key=value` overrides one key.\n";
+  std::vector<std::string> open;  // the sections of the previous key
+  for (const Field& field : schema.fields()) {
+    std::vector<std::string> parts;
+    std::stringstream path(field.path);
+    for (std::string part; std::getline(path, part, '.');) parts.push_back(part);
+    const std::string key = parts.back();
+    parts.pop_back();
+    size_t common = 0;
+    while (common < open.size() && common < parts.size() && open[common] == parts[common]) ++common;
+    std::string section;
+    for (size_t i = 0; i < parts.size(); ++i) {
+      section += (i > 0 ? "." : "") + parts[i];
+      if (i < common) continue;
+      const std::string indent(2 * i, ' ');
+      out << (i == 0 ? "\n" : "");
+      if (const std::string* comment = schema.SectionComment(section))
+        out << indent << "# " << *comment << "\n";
+      out << indent << parts[i] << ":\n";
+    }
+    open = parts;
+    const std::string indent(2 * parts.size(), ' ');
+    out << indent << "# " << field.comment << "\n" << indent << key << ": " << field.get() << "\n";
+  }
+  return out.str();
+}
+
+std::vector<std::string> ConfigKeys() {
+  HslamConfig config;
+  const Schema schema(&config);
+  std::vector<std::string> keys;
+  for (const Field& field : schema.fields()) keys.push_back(field.path);
+  return keys;
+}
+
+}  // namespace hslam::apps

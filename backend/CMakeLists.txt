@@ -1,0 +1,6 @@
+add_library(hslam_backend
+  pose_graph_2d.cpp
+  correlative_scan_matcher.cpp
+)
+target_include_directories(hslam_backend PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hslam_backend PUBLIC hslam_core hslam_mapping hslam_frontend Ceres::ceres)

@@ -1,0 +1,369 @@
+// SE(2) pose-graph optimisation with Ceres (SPEC §2.8): each node is a position block
+// and a yaw block on a wrap-around manifold, each edge one relative-pose residual.
+// The least-squares pose graph of Lu & Milios ("Globally consistent range scan alignment
+// for environment mapping", 1997), as in Grisetti et al., "A tutorial on graph-based
+// SLAM" (2010), solved by Levenberg-Marquardt with a sparse Cholesky factorisation
+// (SuiteSparse CHOLMOD).
+#include "backend/pose_graph_2d.h"
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/autodiff_manifold.h>
+#include <ceres/loss_function.h>
+#include <ceres/manifold.h>
+#include <ceres/solver.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <unordered_set>
+
+namespace hslam::backend {
+namespace {
+
+// An information matrix counts as positive definite when its smallest eigenvalue exceeds
+// this fraction of its largest: below it the Cholesky factor is numerically rank deficient.
+constexpr double kMinEigenvalueRatio = 1e-12;
+
+// Wraps an angle to [-pi, pi). Written with floor so that it also works on Ceres' Jets;
+// away from the wrap point it is the identity plus a constant, so its derivative is 1.
+template <typename T>
+T WrapToPi(const T& angle_rad) {
+  using std::floor;
+  constexpr double kTwoPi = 2.0 * M_PI;
+  return angle_rad - T(kTwoPi) * floor((angle_rad + T(M_PI)) / T(kTwoPi));
+}
+
+// The yaw manifold: x ⊞ delta = wrap(x + delta), y ⊟ x = wrap(y - x). Keeping the yaw
+// wrapped lets the optimiser turn a heading across ±pi without a 2 pi jump in the
+// residuals.
+struct AngleManifoldFunctor {
+  template <typename T>
+  bool Plus(const T* yaw, const T* delta, T* yaw_plus_delta) const {
+    *yaw_plus_delta = WrapToPi(*yaw + *delta);
+    return true;
+  }
+  template <typename T>
+  bool Minus(const T* yaw_b, const T* yaw_a, T* b_minus_a) const {
+    *b_minus_a = WrapToPi(*yaw_b - *yaw_a);
+    return true;
+  }
+};
+
+// The error of an edge a -> b measured as T_ab = (t_ab, theta_ab), in a's frame:
+//   e = [ R(theta_a)^T (p_b - p_a) - t_ab ;  wrap(theta_b - theta_a - theta_ab) ].
+template <typename T>
+void EdgeError(const Pose2& T_ab, const T* p_a, const T* yaw_a, const T* p_b, const T* yaw_b,
+               T* e) {
+  using std::cos;
+  using std::sin;
+  const T c = cos(*yaw_a);
+  const T s = sin(*yaw_a);
+  const T dx = p_b[0] - p_a[0];
+  const T dy = p_b[1] - p_a[1];
+  e[0] = c * dx + s * dy - T(T_ab.x);
+  e[1] = -s * dx + c * dy - T(T_ab.y);
+  e[2] = WrapToPi(*yaw_b - *yaw_a - T(T_ab.yaw));
+}
+
+// Residual r = U e, with e the EdgeError above and U the upper-triangular Cholesky factor
+// of the information (U^T U = information, Eigen LLT: U = L^T), so that
+// |r|^2 = e^T information e, the edge's Mahalanobis distance.
+// Jacobian (Ceres auto-differentiates it; written out for reference), with c = cos theta_a,
+// s = sin theta_a, d = p_b - p_a:
+//   de/dp_a = [ -R^T ; 0 0 ],   de/dtheta_a = [ -s d_x + c d_y ; -c d_x - s d_y ; -1 ],
+//   de/dp_b = [  R^T ; 0 0 ],   de/dtheta_b = [ 0 ; 0 ; 1 ],
+// and dr/d(.) = U de/d(.). The wrap is the identity plus a constant near the solution, so
+// it adds nothing to the Jacobian; the yaw manifold's plus is wrap(x + delta), whose
+// Jacobian is 1, so the tangent-space Jacobian equals the ambient one.
+class PoseGraph2DCostFunctor {
+ public:
+  PoseGraph2DCostFunctor(const Pose2& T_a_b, const Eigen::Matrix3d& sqrt_information)
+      : T_a_b_(T_a_b), sqrt_information_(sqrt_information) {}
+
+  template <typename T>
+  bool operator()(const T* p_a, const T* yaw_a, const T* p_b, const T* yaw_b, T* residual) const {
+    T e[3];
+    EdgeError(T_a_b_, p_a, yaw_a, p_b, yaw_b, e);
+    // U is upper triangular: scalar * Jet products only, no Jet * Jet.
+    const Eigen::Matrix3d& U = sqrt_information_;
+    residual[0] = U(0, 0) * e[0] + U(0, 1) * e[1] + U(0, 2) * e[2];
+    residual[1] = U(1, 1) * e[1] + U(1, 2) * e[2];
+    residual[2] = U(2, 2) * e[2];
+    return true;
+  }
+
+ private:
+  const Pose2 T_a_b_;
+  const Eigen::Matrix3d sqrt_information_;
+};
+
+// Parameter blocks: p_a (2), yaw_a (1), p_b (2), yaw_b (1); 3 residuals.
+std::unique_ptr<ceres::CostFunction> CreatePoseGraph2DCostFunction(
+    const Pose2& T_a_b, const Eigen::Matrix3d& sqrt_information) {
+  return std::make_unique<ceres::AutoDiffCostFunction<PoseGraph2DCostFunctor, 3, 2, 1, 2, 1>>(
+      new PoseGraph2DCostFunctor(T_a_b, sqrt_information));
+}
+
+ceres::Solver::Options SolverOptions(const PoseGraphOptions& options) {
+  ceres::Solver::Options solver;
+  solver.minimizer_type = ceres::TRUST_REGION;
+  solver.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver.linear_solver_type = options.linear_solver_type;
+  solver.sparse_linear_algebra_library_type = options.sparse_library;
+  solver.max_num_iterations = options.max_iterations;
+  solver.function_tolerance = options.function_tolerance;
+  solver.parameter_tolerance = options.parameter_tolerance;
+  solver.gradient_tolerance = options.gradient_tolerance;
+  solver.initial_trust_region_radius = options.initial_trust_region_radius;
+  solver.num_threads = options.num_threads;
+  solver.logging_type = ceres::SILENT;
+  solver.minimizer_progress_to_stdout = false;
+  return solver;
+}
+
+bool Finite(const Pose2& pose) {
+  return std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw);
+}
+
+std::string EdgeName(const PoseGraphEdge& edge) {
+  return "edge " + std::to_string(edge.from) + " -> " + std::to_string(edge.to);
+}
+
+// Why `information` cannot whiten a residual, or empty when it can; fills *sqrt_information.
+std::string CheckInformation(const Eigen::Matrix3d& information,
+                             Eigen::Matrix3d* sqrt_information) {
+  if (!information.allFinite()) return "information matrix is not finite";
+  const double scale = std::max(1.0, information.cwiseAbs().maxCoeff());
+  if ((information - information.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
+    return "information matrix is not symmetric";
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(information, Eigen::EigenvaluesOnly);
+  const double max_eigenvalue = eigen.eigenvalues().maxCoeff();
+  if (!(max_eigenvalue > 0.0) ||
+      !(eigen.eigenvalues().minCoeff() > kMinEigenvalueRatio * max_eigenvalue))
+    return "information matrix is not positive definite";
+  const Eigen::LLT<Eigen::Matrix3d> llt(information);
+  if (llt.info() != Eigen::Success) return "information matrix is not positive definite";
+  *sqrt_information = llt.matrixU();
+  return "";
+}
+
+}  // namespace
+
+bool PoseGraphOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const char* reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (max_iterations < 1) return fail("max_iterations must be at least 1");
+  for (const double tolerance : {function_tolerance, parameter_tolerance, gradient_tolerance})
+    if (!std::isfinite(tolerance) || tolerance < 0.0)
+      return fail("tolerances must be finite and non-negative");
+  if (loop_loss != Loss::kNone && loop_loss != Loss::kHuber && loop_loss != Loss::kCauchy)
+    return fail("loop_loss must be none, huber or cauchy");
+  if (!std::isfinite(initial_trust_region_radius) || initial_trust_region_radius <= 0.0)
+    return fail("initial_trust_region_radius must be finite and positive");
+  if (!std::isfinite(loop_loss_scale) || loop_loss_scale <= 0.0)
+    return fail("loop_loss_scale must be finite and positive");
+  if (num_threads < 1) return fail("num_threads must be at least 1");
+  std::string solver_error;
+  if (!SolverOptions(*this).IsValid(&solver_error)) {
+    if (why != nullptr) *why = "Ceres solver options: " + solver_error;
+    return false;
+  }
+  return true;
+}
+
+PoseGraph2D::PoseGraph2D(const PoseGraphOptions& options) : options_(options) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    std::fprintf(stderr, "PoseGraph2D: invalid options: %s\n", why.c_str());
+    std::abort();
+  }
+  if (options_.loop_loss == PoseGraphOptions::Loss::kHuber)
+    loop_loss_ = std::make_unique<ceres::HuberLoss>(options_.loop_loss_scale);
+  else if (options_.loop_loss == PoseGraphOptions::Loss::kCauchy)
+    loop_loss_ = std::make_unique<ceres::CauchyLoss>(options_.loop_loss_scale);
+  angle_manifold_ = std::make_unique<ceres::AutoDiffManifold<AngleManifoldFunctor, 1, 1>>();
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  // SetEdgeEnabled(false) removes a residual block: keep that O(1), not O(edges).
+  problem_options.enable_fast_removal = true;
+  problem_ = std::make_unique<ceres::Problem>(problem_options);
+}
+
+PoseGraph2D::~PoseGraph2D() = default;
+
+Status PoseGraph2D::AddNode(const PoseGraphNode& node) {
+  const std::string name = "node " + std::to_string(node.id);
+  if (!Finite(node.pose)) return Status::InvalidInput(name + ": pose is not finite");
+  if (HasNode(node.id)) return Status::InvalidInput(name + ": id already in the graph");
+  index_of_id_[node.id] = num_nodes();
+  NodeState& state = nodes_.emplace_back();
+  state.id = node.id;
+  state.xy[0] = node.pose.x;
+  state.xy[1] = node.pose.y;
+  state.yaw = WrapToPi(node.pose.yaw);
+  state.fixed = node.fixed || (options_.fix_first_node && nodes_.size() == 1);
+  problem_->AddParameterBlock(state.xy, 2);
+  problem_->AddParameterBlock(&state.yaw, 1, angle_manifold_.get());
+  if (state.fixed) {
+    problem_->SetParameterBlockConstant(state.xy);
+    problem_->SetParameterBlockConstant(&state.yaw);
+  }
+  return Status::Ok();
+}
+
+Status PoseGraph2D::AddEdge(const PoseGraphEdge& edge, int* index) {
+  const std::string name = EdgeName(edge);
+  if (!HasNode(edge.from) || !HasNode(edge.to))
+    return Status::InvalidInput(name + ": names a node not in the graph");
+  if (edge.from == edge.to) return Status::InvalidInput(name + ": joins a node to itself");
+  if (!Finite(edge.T_from_to)) return Status::InvalidInput(name + ": measurement is not finite");
+  if (edge.kind != PoseGraphEdge::kSequential && edge.kind != PoseGraphEdge::kLoop)
+    return Status::InvalidInput(name + ": unknown edge kind");
+  EdgeState state;
+  const std::string why = CheckInformation(edge.information, &state.sqrt_information);
+  if (!why.empty()) return Status::InvalidInput(name + ": " + why);
+  state.edge = edge;
+  state.from = &nodes_[index_of_id_.at(edge.from)];
+  state.to = &nodes_[index_of_id_.at(edge.to)];
+  edges_.push_back(state);
+  AddResidual(&edges_.back());
+  if (index != nullptr) *index = num_edges() - 1;
+  return Status::Ok();
+}
+
+void PoseGraph2D::AddResidual(EdgeState* edge) {
+  ceres::LossFunction* loss = edge->edge.kind == PoseGraphEdge::kLoop ? loop_loss_.get() : nullptr;
+  edge->residual = problem_->AddResidualBlock(
+      CreatePoseGraph2DCostFunction(edge->edge.T_from_to, edge->sqrt_information).release(), loss,
+      edge->from->xy, &edge->from->yaw, edge->to->xy, &edge->to->yaw);
+}
+
+Status PoseGraph2D::Optimize(PoseGraphSummary* summary) {
+  PoseGraphSummary result;
+  if (problem_->NumResidualBlocks() == 0) {
+    result.converged = true;
+    result.message = "no enabled edges: nothing to optimise";
+    if (summary != nullptr) *summary = result;
+    return Status::Ok();
+  }
+  ceres::Solver::Summary ceres_summary;
+  ceres::Solve(SolverOptions(options_), problem_.get(), &ceres_summary);
+  if (ceres_summary.termination_type == ceres::FAILURE || !ceres_summary.IsSolutionUsable())
+    return Status::Internal("pose graph optimisation failed: " + ceres_summary.message);
+  result.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;
+  result.initial_cost = ceres_summary.initial_cost;
+  result.final_cost = ceres_summary.final_cost;
+  result.time_s = ceres_summary.total_time_in_seconds;
+  result.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
+  result.message = ceres_summary.message;
+  if (summary != nullptr) *summary = result;
+  return Status::Ok();
+}
+
+void PoseGraph2D::CheckEdgeIndex(int index) const {
+  if (index < 0 || index >= num_edges()) {
+    std::fprintf(stderr, "PoseGraph2D: edge index %d out of [0, %d)\n", index, num_edges());
+    std::abort();
+  }
+}
+
+void PoseGraph2D::SetEdgeEnabled(int index, bool enabled) {
+  CheckEdgeIndex(index);
+  EdgeState& edge = edges_[index];
+  if (enabled && edge.residual == nullptr) {
+    AddResidual(&edge);
+  } else if (!enabled && edge.residual != nullptr) {
+    problem_->RemoveResidualBlock(edge.residual);
+    edge.residual = nullptr;
+  }
+}
+
+double PoseGraph2D::EdgeResidualChi2(int index) const {
+  CheckEdgeIndex(index);
+  const EdgeState& edge = edges_[index];
+  Eigen::Vector3d e;
+  EdgeError(edge.edge.T_from_to, edge.from->xy, &edge.from->yaw, edge.to->xy, &edge.to->yaw,
+            e.data());
+  return (edge.sqrt_information * e).squaredNorm();
+}
+
+const PoseGraph2D::NodeState& PoseGraph2D::NodeById(int id) const {
+  const auto it = index_of_id_.find(id);
+  if (it == index_of_id_.end()) {
+    std::fprintf(stderr, "PoseGraph2D: no node with id %d\n", id);
+    std::abort();
+  }
+  return nodes_[it->second];
+}
+
+Pose2 PoseGraph2D::NodePose(int id) const {
+  const NodeState& node = NodeById(id);
+  return Pose2(node.xy[0], node.xy[1], node.yaw);
+}
+
+bool PoseGraph2D::IsNodeFixed(int id) const { return NodeById(id).fixed; }
+
+std::vector<PoseGraphNode> PoseGraph2D::Nodes() const {
+  std::vector<PoseGraphNode> nodes;
+  nodes.reserve(nodes_.size());
+  for (const NodeState& node : nodes_)
+    nodes.push_back({node.id, Pose2(node.xy[0], node.xy[1], node.yaw), node.fixed});
+  return nodes;
+}
+
+const PoseGraphEdge& PoseGraph2D::edge(int index) const {
+  CheckEdgeIndex(index);
+  return edges_[index].edge;
+}
+
+bool PoseGraph2D::edge_enabled(int index) const {
+  CheckEdgeIndex(index);
+  return edges_[index].residual != nullptr;
+}
+
+Status PoseGraphFromG2o(const G2oGraph& g2o, PoseGraph2D* graph) {
+  const std::unordered_set<int> fixed(g2o.fixed.begin(), g2o.fixed.end());
+  for (const G2oGraph::Vertex& vertex : g2o.vertices) {
+    const Status status = graph->AddNode({vertex.id, vertex.pose, fixed.count(vertex.id) > 0});
+    if (!status.ok()) return Status::InvalidInput("g2o vertex: " + status.message());
+  }
+  for (const G2oGraph::Edge& e : g2o.edges) {
+    PoseGraphEdge edge;
+    edge.from = e.from;
+    edge.to = e.to;
+    edge.T_from_to = e.measurement;
+    edge.information = e.information;
+    edge.kind = std::llabs(static_cast<long long>(e.to) - e.from) == 1 ? PoseGraphEdge::kSequential
+                                                                       : PoseGraphEdge::kLoop;
+    const Status status = graph->AddEdge(edge);
+    if (!status.ok()) return Status::InvalidInput("g2o edge: " + status.message());
+  }
+  return Status::Ok();
+}
+
+G2oGraph PoseGraphToG2o(const PoseGraph2D& graph) {
+  G2oGraph g2o;
+  for (const PoseGraphNode& node : graph.Nodes()) {
+    g2o.vertices.push_back({node.id, node.pose});
+    if (node.fixed) g2o.fixed.push_back(node.id);
+  }
+  for (int i = 0; i < graph.num_edges(); ++i) {
+    if (!graph.edge_enabled(i)) continue;
+    const PoseGraphEdge& edge = graph.edge(i);
+    G2oGraph::Edge e;
+    e.from = edge.from;
+    e.to = edge.to;
+    e.measurement = edge.T_from_to;
+    e.information = edge.information;
+    g2o.edges.push_back(e);
+  }
+  return g2o;
+}
+
+}  // namespace hslam::backend

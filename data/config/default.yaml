@@ -1,0 +1,349 @@
+# HybridSLAM configuration: every key with its value (hslam config --dump).
+# Use with `hslam map --config FILE`; a file may hold any subset of the keys, the
+# others keep their defaults. `--set section.key=value` overrides one key.
+
+# Polar Scan Matching (Diosi & Kleeman 2007): the scan matcher of psm and frontend.
+psm:
+  # Readings beyond this are not used (metres); also capped by the scan's own max range.
+  max_range_m: 30.0
+  # Readings closer than this are not used (metres: robot body, dust).
+  min_range_m: 0.1
+  # Median filter window on the ranges (odd; 1 disables): removes mixed pixels (§3.1).
+  median_window: 5
+  # A segment breaks where range jump and extrapolation error exceed this (metres).
+  segment_break_m: 0.2
+  # Orientation search of the first orientation step: +- this (radians).
+  search_window_rad: 0.34906585039886556
+  # Orientation search of the later steps, around the current estimate (radians).
+  fine_search_window_rad: 0.052359877559829834
+  # Range residuals above this are not associated (metres) ...
+  max_error_m: 1.0
+  # ... and above this after reduce_after_iterations iterations (metres).
+  final_max_error_m: 0.3
+  # The constant C of w = C / (dr^2 + C) in the translation step (m^2, §3.3) ...
+  weight_c_m2: 0.48999999999999994
+  # ... and its value after reduce_after_iterations iterations (m^2).
+  final_weight_c_m2: 0.010000000000000002
+  # Iterations after which max_error_m and weight_c_m2 take their final values.
+  reduce_after_iterations: 10
+  # Iteration limit of the PSM iterations.
+  max_iterations: 10
+  # Converged: the pose changed less than this (metres) ...
+  converged_translation_m: 0.002
+  # ... and this (radians) ...
+  converged_rotation_rad: 0.001
+  # ... for this many consecutive iterations (the refinement's last step too).
+  converged_steps: 3
+  # Gauss-Newton point-to-line steps after the PSM iterations (0: plain PSM).
+  refine_iterations: 8
+  # A match needs at least this many associated bearings to be trusted ...
+  min_associated: 30
+  # ... and this share of the current scan's valid points associated.
+  min_associated_fraction: 0.25
+  # Range noise floor of the covariance (metres): smaller residuals add no certainty.
+  range_sigma_floor_m: 0.01
+  # Corridor: the weakest direction has below this share of the strongest's information.
+  corridor_information_ratio: 0.05
+
+# Laser odometry: chained PSM against a kept reference scan.
+laser_odometry:
+  # The reference scan is replaced once the current scan is this far from it (metres) ...
+  reference_distance_m: 0.5
+  # ... or turned this much from it (radians) ...
+  reference_angle_rad: 0.35
+  # ... or when fewer than this share of its points associate.
+  reference_min_overlap: 0.6
+  # Wheel-odometry guess: sigma_xy = sigma_m + sigma_per_metre * distance (metres) ...
+  odometry_sigma_m: 0.01
+  # ... growth of sigma_xy per metre (the constant-velocity guess counts 3x less certain).
+  odometry_sigma_per_metre: 0.1
+  # Its heading: sigma = rad + rad_per_metre * distance + rad_per_rad * |turn| (radians).
+  odometry_sigma_rad: 0.02
+  # ... growth of the heading sigma per metre travelled.
+  odometry_sigma_rad_per_metre: 0.1
+  # ... growth of the heading sigma per radian turned.
+  odometry_sigma_rad_per_rad: 0.1
+  # Matches further than this squared Mahalanobis distance from the guess are rejected.
+  gate_chi2: 400.0
+  # Odometry this far from the constant-velocity extrapolation (metres) is suspect ...
+  odometry_glitch_m: 0.25
+  # ... while the headings agree within this (radians): the scan is also matched from it.
+  odometry_glitch_rad: 0.25
+  # That match wins if the odometry-seeded one failed or its e_psm is below this share.
+  odometry_overrule_ratio: 0.5
+  # The glitch check runs only when the previous scan is at most this old (seconds).
+  odometry_glitch_max_gap_s: 0.5
+  # Speed cap of the constant-velocity extrapolation (m/s).
+  max_speed_mps: 2.0
+  # Turn-rate cap of the constant-velocity extrapolation (rad/s).
+  max_yaw_rate_radps: 3.0
+
+# The FastSLAM particle filter of --method frontend (the first paper).
+frontend:
+  # The particle set.
+  particles:
+    # Number of particles N (--particles).
+    count: 50
+    # Resample when N_eff < resample_threshold * N (0: never, 1: almost always).
+    resample_threshold: 0.5
+  # odometry|laser|imu-velocity|imu-psm (--motion; the psm method: odometry or laser).
+  motion: odometry
+  # Particle weights: energy (Eq. 2) or likelihood-field (--measurement).
+  measurement: energy
+  # weighted (one grid, Eq. 2) or per-particle (one grid each; --map-mode).
+  map_mode: weighted
+  # Seeds every random draw: same seed, input and options, same output.
+  seed: 1
+  # The filter updates once the robot moved this far since the last update (metres) ...
+  update_distance_m: 0.2
+  # ... or turned this much (radians); scans in between follow the motion track ...
+  update_angle_rad: 0.1
+  # ... and at least this often while the robot stands still (seconds; 0: never).
+  update_interval_s: 0.0
+  # Refinement prior: sigma_xy = prior_sigma_m + prior_sigma_per_metre * distance ...
+  prior_sigma_m: 0.01
+  # ... growth of the prior's sigma_xy per metre travelled.
+  prior_sigma_per_metre: 0.05
+  # Prior heading sigma = rad + rad_per_rad * |turn| + rad_per_metre * distance ...
+  prior_sigma_rad: 0.005
+  # ... growth of the prior's heading sigma per radian turned.
+  prior_sigma_rad_per_rad: 0.05
+  # ... growth of the prior's heading sigma per metre travelled.
+  prior_sigma_rad_per_metre: 0.02
+  # The prior sigmas are multiplied by this for --motion imu-velocity.
+  imu_prior_scale: 3.0
+  # The refined pose is drawn from N(optimum, sample_scale^2 * information^-1).
+  sample_scale: 0.5
+  # Odometry motion-model noise around the predicted motion (the proposal).
+  proposal:
+    # alpha1: rotation noise from rotation (variance per rad^2).
+    alpha1: 0.002
+    # alpha2: rotation noise from translation (rad^2 per m^2).
+    alpha2: 5e-04
+    # alpha3: translation noise from translation (per m^2).
+    alpha3: 0.002
+    # alpha4: translation noise from rotation (m^2 per rad^2).
+    alpha4: 1e-04
+    # Motions shorter than this (metres) have no direction: the whole turn is rot2.
+    min_translation_m: 1e-04
+  # The velocity motion model of --motion imu-velocity.
+  velocity:
+    # alpha1: translational-velocity noise from v.
+    alpha1: 0.02
+    # alpha2: translational-velocity noise from w.
+    alpha2: 0.005
+    # alpha3: rotational-velocity noise from v.
+    alpha3: 0.005
+    # alpha4: rotational-velocity noise from w.
+    alpha4: 0.02
+    # alpha5: final-rotation (gamma) noise from v.
+    alpha5: 0.001
+    # alpha6: final-rotation (gamma) noise from w.
+    alpha6: 0.001
+  # After the weights collapsed the proposal's variances are scaled by this squared.
+  recovery_noise_scale: 4.0
+  # Eq. 1: how odometry and PSM are combined (odometry motion only).
+  fusion:
+    # per-direction (information fusion) or scalar (the paper's Eq. 1 blend).
+    mode: per-direction
+    # K_p of Eq. 1 (metres): w_s = K_p / e_psm + |dtheta_odom| (scalar mode).
+    scan_gain_m: 0.01
+    # Odometry (per-direction mode): sigma_xy = sigma_m + sigma_per_metre * distance ...
+    odometry_sigma_m: 0.01
+    # ... growth of sigma_xy per metre travelled.
+    odometry_sigma_per_metre: 0.1
+    # Heading: sigma = rad + rad_per_metre * distance + rad_per_rad * |turn| (radians).
+    odometry_sigma_rad: 0.02
+    # ... growth of the heading sigma per metre travelled.
+    odometry_sigma_rad_per_metre: 0.1
+    # ... growth of the heading sigma per radian turned.
+    odometry_sigma_rad_per_rad: 0.1
+    # Condition 1: a mean particle weight below this makes the prediction odometry alone.
+    low_weight_sum_threshold: 1e-06
+  # Eq. 2: w_p = exp(-c E), E = e_psm + K_T e_position + K_R e_rotation; c per metre.
+  energy_c: 100.0
+  # Eq. 2's K_T (refined pose's distance from prediction).
+  energy_k_t: 1.0
+  # Eq. 2's K_R (refined pose's rotation from prediction).
+  energy_k_r: 0.5
+  # The likelihood field of --measurement likelihood-field.
+  likelihood:
+    # Standard deviation of the hit Gaussian around the nearest obstacle (metres).
+    sigma_m: 0.05
+    # Weight of the hit term.
+    z_hit: 0.9
+    # Weight of the uniform random term.
+    z_rand: 0.1
+    # Range of the uniform random term (metres).
+    z_max_m: 10.0
+  # log w += likelihood_scale * sum log p(z_i) - c (K_T e_position + K_R e_rotation).
+  likelihood_scale: 0.1
+  # Refine each sampled pose against the map before weighting it.
+  refine: true
+  # Scan-to-map refinement: Gauss-Newton on a distance map, prediction as prior.
+  matcher:
+    # At most this many end points of a scan are used (evenly spread over the hits).
+    max_points: 120
+    # Hits farther than this from the laser are not used (metres).
+    max_range_m: 9.0
+    # Gauss-Newton iterations at most ...
+    max_iterations: 8
+    # ... stopping at a step below this (metres) ...
+    min_step_m: 5e-04
+    # ... and this (radians).
+    min_step_rad: 5e-04
+    # Point-to-map distances above this get Huber weights (metres).
+    huber_m: 0.1
+    # Longer steps are scaled down to this (metres): the map is a good model only nearby ...
+    max_step_m: 0.1
+    # ... and the same for the rotation (radians).
+    max_step_rad: 0.1
+    # Polar range error = map distance / cos(beam, normal), the cosine floored at this.
+    min_incidence_cos: 0.3
+    # Points whose polar range error exceeds this are not associated (metres).
+    error_cap_m: 0.3
+    # Points nearer to the map than this count as inliers (metres).
+    inlier_distance_m: 0.15
+    # Sigma of one point's distance to the map (metres, tempered): map against prior.
+    map_sigma_m: 0.05
+  # The distance map the refinement matches against.
+  distance_map:
+    # Half side of the window (metres): useful laser range plus the largest pose error.
+    half_size_m: 10.0
+    # Cells known with p >= this are obstacles.
+    occupied_probability: 0.65
+    # Distances are clipped here (metres): far from walls only the direction matters.
+    max_distance_m: 1.0
+  # Eq. 2's K_m: the log-odds of one scan's insertion are scaled by K_m * w_p.
+  map_gain: 1.0
+  # Weighted map: particles within this distance (metres) ...
+  insertion_merge_m: 0.02
+  # ... and this angle (radians) of each other are inserted once, weights summed.
+  insertion_merge_rad: 0.01
+  # Weighted map: at most this many poses inserted per update ...
+  max_insertions: 3
+  # ... those below this share of the weight dropped (the rest renormalised).
+  min_insertion_share: 0.1
+
+# The occupancy grid of every method (the frontend's grids too).
+grid:
+  # Side of one square cell (metres; --resolution).
+  resolution_m: 0.05
+  # Log-odds added to the end cell of a beam that hit something (logit(0.7)).
+  hit_log_odds: 0.85
+  # Log-odds added to each cell a beam passed through (logit(0.4)); negative.
+  miss_log_odds: -0.4
+  # Lower clamp of a cell's log-odds, so the map can change its mind; |limit| < 4.
+  min_log_odds: -2.0
+  # Upper clamp of a cell's log-odds; |limit| < 4.
+  max_log_odds: 3.5
+  # Returns beyond this are no-returns; no ray is traced further (metres, <= 8192 cells).
+  max_range_m: 30.0
+  # No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.
+  no_return_clear_m: 5.0
+
+# Monte Carlo localization in a saved map (hslam localize).
+localization:
+  # Particles while tracking (--particles).
+  particles: 200
+  # Particles of a global localization, uniform over the free pixels.
+  global_particles: 20000
+  # The filter updates once odometry moved this far since the last update (metres) ...
+  update_distance_m: 0.1
+  # ... or turned this much (radians); scans in between advance by odometry.
+  update_angle_rad: 0.05
+  # Tracking start: Gaussian spread around the given position (metres, 1 sigma) ...
+  initial_sigma_xy_m: 0.2
+  # ... and heading (radians, 1 sigma).
+  initial_sigma_yaw_rad: 0.1
+  # Resample when N_eff < resample_threshold * N.
+  resample_threshold: 0.5
+  # A scan's log-likelihood enters the weights multiplied by at most this ...
+  log_likelihood_scale: 1.0
+  # ... and by less where needed to keep N_eff >= this share of its value before.
+  min_effective_fraction: 0.1
+  # Hits are lengthened by this share of the map's pixel size (--hit-extension).
+  hit_extension_cells: 0.5
+  # Scans with fewer scored beams than this only move the particles.
+  min_scored_beams: 10
+  # Augmented MCL: rate of the slow average of the per-beam scan log-likelihood ...
+  alpha_slow: 0.01
+  # ... and of the fast one; random particles replace max(0, 1 - exp(fast - slow)) ...
+  alpha_fast: 0.3
+  # ... once that share exceeds this (small dips are noise) ...
+  min_random_fraction: 0.1
+  # ... capped at this.
+  max_random_fraction: 0.2
+  # Lost: this many updates in a row far below l_slow restart globally (0: never) ...
+  lost_updates: 10
+  # ... far meaning l_fast more than this below l_slow (per beam).
+  lost_log_likelihood_drop: 1.5
+  # When every weight collapses, particles are jittered by this (metres, 1 sigma) ...
+  collapse_sigma_xy_m: 0.3
+  # ... and this (radians, 1 sigma), and the weights restart uniform.
+  collapse_sigma_yaw_rad: 0.2
+  # Converged: the cloud's 2-sigma position radius is below this (metres) ...
+  converged_radius_m: 0.5
+  # ... and its 2-sigma circular heading spread below this (radians).
+  converged_heading_rad: 0.17453292519943295
+  # The estimate: weighted mean of the particles this close to the heaviest (metres).
+  estimate_radius_m: 0.5
+  # Odometry motion noise, wider than the model's defaults.
+  motion:
+    # alpha1: rotation noise from rotation (variance per rad^2).
+    alpha1: 0.05
+    # alpha2: rotation noise from translation (rad^2 per m^2).
+    alpha2: 0.05
+    # alpha3: translation noise from translation (per m^2).
+    alpha3: 0.02
+    # alpha4: translation noise from rotation (m^2 per rad^2).
+    alpha4: 0.001
+    # Motions shorter than this (metres) have no direction: the whole turn is rot2.
+    min_translation_m: 1e-04
+  # The measurement model while tracking.
+  likelihood:
+    # Standard deviation of the hit Gaussian around the nearest obstacle (metres).
+    sigma_hit_m: 0.05
+    # Weight of the hit term (Table 6.3's z_hit).
+    z_hit: 0.9
+    # Weight of the uniform random term z_random / z_max; > 0 keeps scores finite.
+    z_rand: 0.1
+    # Obstacle distances are clipped here (metres); endpoints off the field get it.
+    max_distance_m: 1.0
+    # Grid cells known with p >= this are obstacles (fields built from grids).
+    occupied_probability: 0.65
+    # Only every beam_stride-th beam (0, k, 2k, ...) is scored.
+    beam_stride: 4
+    # Hits farther than this are skipped; also z_max of the random term (metres).
+    max_range_m: 30.0
+  # The measurement model of a global localization until it converges.
+  global_likelihood:
+    # Standard deviation of the hit Gaussian around the nearest obstacle (metres).
+    sigma_hit_m: 0.25
+    # Weight of the hit term (Table 6.3's z_hit).
+    z_hit: 0.9
+    # Weight of the uniform random term z_random / z_max; > 0 keeps scores finite.
+    z_rand: 0.1
+    # Obstacle distances are clipped here (metres); endpoints off the field get it.
+    max_distance_m: 2.0
+    # Grid cells known with p >= this are obstacles (fields built from grids).
+    occupied_probability: 0.65
+    # Only every beam_stride-th beam (0, k, 2k, ...) is scored.
+    beam_stride: 4
+    # Hits farther than this are skipped; also z_max of the random term (metres).
+    max_range_m: 30.0
+  # Global localization: N_eff may fall at most to this share per update ...
+  global_min_effective_fraction: 0.5
+  # ... and every particle is jittered by this per update (metres) ...
+  global_roughening_xy_m: 0.1
+  # ... and this (radians).
+  global_roughening_yaw_rad: 0.05
+  # Seed of the filter's random generator (--seed).
+  seed: 1
+
+# The CARMEN log reader.
+reader:
+  # Fail on the first bad line instead of skipping it with a warning (--strict).
+  strict: false
+  # How many skipped-line warnings are kept verbatim (and printed).
+  max_kept_warnings: 20

@@ -1,0 +1,4 @@
+hslam_add_test_suite(backend_tests
+  pose_graph_2d_test.cpp
+  correlative_scan_matcher_test.cpp
+)
