@@ -10,6 +10,22 @@ int ExitCodeFor(const Status& status) {
   return status.code() == Status::Code::kInvalidInput ? 2 : 1;
 }
 
+Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         SensorLog* log) {
+  if (Status s = ReadCarmenLog(path, options, log); !s.ok()) return s;
+  if (log->skipped_lines > 0 && !quiet) {
+    for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log->skipped_lines << " bad lines skipped in " << path << "\n";
+  }
+  if (log->reordered_messages > 0 && !quiet)
+    std::cerr << "warning: " << log->reordered_messages
+              << " messages with time stamps going backwards were put in time order in " << path
+              << "\n";
+  if (log->ScansOf(0).empty())
+    return Status::InvalidInput(path + ": no laser scans (front laser) in log");
+  return Status::Ok();
+}
+
 int ParseOrExit(ArgumentParser& parser, int argc, char** argv) {
   const Status status = parser.Parse(argc, argv, 2);
   if (!status.ok()) return ExitCodeFor(status);

@@ -2,6 +2,8 @@
 #define HSLAM_APPS_COMMANDS_H_
 
 #include "apps/argument_parser.h"
+#include "core/carmen_reader.h"
+#include "core/sensor_data.h"
 #include "core/status.h"
 
 namespace hslam::apps {
@@ -15,6 +17,11 @@ int RunEvaluateCommand(int argc, char** argv);
 int RunCompareCommand(int argc, char** argv);
 int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
+
+// Reads a CARMEN log for a command that maps or localizes: warns (unless quiet) about
+// skipped lines and reordered time stamps; fails when it has no front-laser scan.
+Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         SensorLog* log);
 
 // Prints the status' reason on stderr and maps it to an exit code (0, 1 or 2).
 int ExitCodeFor(const Status& status);

@@ -29,6 +29,7 @@
 #include "core/json_writer.h"
 #include "core/resource_usage.h"
 #include "core/trajectory_io.h"
+#include "evaluation/metrics_json.h"
 #include "evaluation/plots.h"
 #include "evaluation/relations.h"
 #include "evaluation/trajectory_metrics.h"
@@ -300,25 +301,6 @@ bool BetterReference(const RunResult& a, const RunResult& b) {
   return a.primary_error < b.primary_error;
 }
 
-void WriteMeanStd(const char* key, const evaluation::MeanStd& value, JsonWriter* json) {
-  json->Key(key).BeginObject().Key("mean").Value(value.mean).Key("std").Value(value.std);
-  json->EndObject();
-}
-
-void WriteRelationStatistics(const RelationErrorStatistics& stats, JsonWriter* json) {
-  json->Key("count").Value(stats.count);
-  WriteMeanStd("translation_m", stats.translation_m, json);
-  WriteMeanStd("rotation_deg", stats.rotation_deg, json);
-  WriteMeanStd("translation_sq_m2", stats.translation_sq_m2, json);
-  WriteMeanStd("rotation_sq_deg2", stats.rotation_sq_deg2, json);
-}
-
-void WriteSummary(const char* key, const evaluation::ErrorSummary& summary, JsonWriter* json) {
-  json->Key(key).BeginObject().Key("count").Value(summary.count);
-  json->Key("rmse").Value(summary.rmse).Key("mean").Value(summary.mean);
-  json->Key("median").Value(summary.median).Key("max").Value(summary.max).EndObject();
-}
-
 // The table as JSON; the metric objects have the layout of `hslam evaluate --json`.
 std::string TableJson(const std::string& log, const std::string& reference_key,
                       const std::string& reference, const std::vector<RunResult>& runs,
@@ -354,22 +336,22 @@ std::string TableJson(const std::string& log, const std::string& reference_key,
       json.Key("used").Value(run.relations.all.count);
       json.Key("unmatched").Value(run.relations.unmatched).EndObject();
       json.Key("all").BeginObject();
-      WriteRelationStatistics(run.relations.all, &json);
+      evaluation::WriteRelationStatistics(run.relations.all, &json);
       json.EndObject();
       json.Key("local").BeginObject().Key("max_span_s").Value(relation_options.local_max_span_s);
-      WriteRelationStatistics(run.relations.local, &json);
+      evaluation::WriteRelationStatistics(run.relations.local, &json);
       json.EndObject();
     } else if (run.error.empty()) {
       json.Key("poses").BeginObject().Key("total").Value(run.ate.estimated_poses);
       json.Key("matched").Value(run.ate.estimated_poses - run.ate.unmatched);
       json.Key("unmatched").Value(run.ate.unmatched).EndObject();
       json.Key("ate").BeginObject();
-      WriteSummary("position_m", run.ate.position_error_m, &json);
-      WriteSummary("heading_deg", run.ate.heading_error_deg, &json);
+      evaluation::WriteErrorSummary("position_m", run.ate.position_error_m, &json);
+      evaluation::WriteErrorSummary("heading_deg", run.ate.heading_error_deg, &json);
       json.EndObject();
       json.Key("rpe").BeginObject().Key("delta_m").Value(trajectory_options.rpe_delta_m);
-      WriteSummary("translation_m", run.rpe.translation_error_m, &json);
-      WriteSummary("rotation_deg", run.rpe.rotation_error_deg, &json);
+      evaluation::WriteErrorSummary("translation_m", run.rpe.translation_error_m, &json);
+      evaluation::WriteErrorSummary("rotation_deg", run.rpe.rotation_error_deg, &json);
       json.EndObject();
     }
     json.EndObject();

@@ -9,6 +9,7 @@
 #include "apps/commands.h"
 #include "core/json_writer.h"
 #include "core/trajectory_io.h"
+#include "evaluation/metrics_json.h"
 #include "evaluation/relations.h"
 #include "evaluation/trajectory_metrics.h"
 
@@ -45,20 +46,6 @@ void PrintRelationStatistics(const std::string& label, const RelationErrorStatis
                       stats.rotation_sq_deg2.mean, stats.rotation_sq_deg2.std);
 }
 
-void WriteMeanStd(const char* key, const MeanStd& value, JsonWriter* json) {
-  json->Key(key).BeginObject();
-  json->Key("mean").Value(value.mean).Key("std").Value(value.std);
-  json->EndObject();
-}
-
-void WriteRelationStatistics(const RelationErrorStatistics& stats, JsonWriter* json) {
-  json->Key("count").Value(stats.count);
-  WriteMeanStd("translation_m", stats.translation_m, json);
-  WriteMeanStd("rotation_deg", stats.rotation_deg, json);
-  WriteMeanStd("translation_sq_m2", stats.translation_sq_m2, json);
-  WriteMeanStd("rotation_sq_deg2", stats.rotation_sq_deg2, json);
-}
-
 int EvaluateRelationsFile(const std::string& trajectory_path, const Trajectory& trajectory,
                           const std::string& relations_path, bool as_json) {
   std::vector<evaluation::Relation> relations;
@@ -84,11 +71,11 @@ int EvaluateRelationsFile(const std::string& trajectory_path, const Trajectory& 
     json.Key("unmatched").Value(result.unmatched);
     json.EndObject();
     json.Key("all").BeginObject();
-    WriteRelationStatistics(result.all, &json);
+    evaluation::WriteRelationStatistics(result.all, &json);
     json.EndObject();
     json.Key("local").BeginObject();
     json.Key("max_span_s").Value(options.local_max_span_s);
-    WriteRelationStatistics(result.local, &json);
+    evaluation::WriteRelationStatistics(result.local, &json);
     json.EndObject();
     json.EndObject();
     std::cout << json.str();
@@ -103,16 +90,6 @@ int EvaluateRelationsFile(const std::string& trajectory_path, const Trajectory& 
 void PrintSummary(const std::string& label, const ErrorSummary& summary, const char* unit) {
   std::cout << Format("%-22s rmse %.4f  mean %.4f  median %.4f  max %.4f %s\n", label.c_str(),
                       summary.rmse, summary.mean, summary.median, summary.max, unit);
-}
-
-void WriteSummary(const char* key, const ErrorSummary& summary, JsonWriter* json) {
-  json->Key(key).BeginObject();
-  json->Key("count").Value(summary.count);
-  json->Key("rmse").Value(summary.rmse);
-  json->Key("mean").Value(summary.mean);
-  json->Key("median").Value(summary.median);
-  json->Key("max").Value(summary.max);
-  json->EndObject();
 }
 
 int EvaluateGroundTruth(const std::string& trajectory_path, const Trajectory& trajectory,
@@ -147,13 +124,13 @@ int EvaluateGroundTruth(const std::string& trajectory_path, const Trajectory& tr
     json.Key("y_m").Value(ate.T_groundtruth_estimate.y);
     json.Key("yaw_rad").Value(ate.T_groundtruth_estimate.yaw);
     json.EndObject();
-    WriteSummary("position_m", ate.position_error_m, &json);
-    WriteSummary("heading_deg", ate.heading_error_deg, &json);
+    evaluation::WriteErrorSummary("position_m", ate.position_error_m, &json);
+    evaluation::WriteErrorSummary("heading_deg", ate.heading_error_deg, &json);
     json.EndObject();
     json.Key("rpe").BeginObject();
     json.Key("delta_m").Value(options.rpe_delta_m);
-    WriteSummary("translation_m", rpe.translation_error_m, &json);
-    WriteSummary("rotation_deg", rpe.rotation_error_deg, &json);
+    evaluation::WriteErrorSummary("translation_m", rpe.translation_error_m, &json);
+    evaluation::WriteErrorSummary("rotation_deg", rpe.rotation_error_deg, &json);
     json.EndObject();
     json.EndObject();
     std::cout << json.str();

@@ -165,15 +165,10 @@ int RunLocalizeCommand(int argc, char** argv) {
   reader_options.strict = parser.Has("--strict");
   SensorLog log;
   const std::string log_path = parser.Positional(0);
-  if (Status s = ReadCarmenLog(log_path, reader_options, &log); !s.ok()) return ExitCodeFor(s);
   const bool quiet = parser.Has("--quiet");
-  if (log.skipped_lines > 0 && !quiet) {
-    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
-    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << log_path << "\n";
-  }
+  if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
+    return ExitCodeFor(s);
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  if (scans.empty())
-    return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
   if (log.odometry.empty())
     return ExitCodeFor(Status::InvalidInput(
         log_path + ": no odometry in log; localize needs ODOM or laser poses"));

@@ -162,19 +162,10 @@ int RunMapCommand(int argc, char** argv) {
   const CarmenReaderOptions& reader_options = config.reader;
   SensorLog log;
   const std::string log_path = parser.Positional(0);
-  if (Status s = ReadCarmenLog(log_path, reader_options, &log); !s.ok()) return ExitCodeFor(s);
   const bool quiet = parser.Has("--quiet");
-  if (log.skipped_lines > 0 && !quiet) {
-    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
-    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << log_path << "\n";
-  }
-  if (log.reordered_messages > 0 && !quiet)
-    std::cerr << "warning: " << log.reordered_messages
-              << " messages with time stamps going backwards were put in time order in " << log_path
-              << "\n";
+  if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
+    return ExitCodeFor(s);
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  if (scans.empty())
-    return ExitCodeFor(Status::InvalidInput(log_path + ": no laser scans (front laser) in log"));
   progress.Info("read " + log_path + ": " + std::to_string(scans.size()) + " front-laser scans, " +
                 std::to_string(log.odometry.size()) + " odometry, " +
                 std::to_string(log.imu.size()) + " IMU messages, " + Num(log.Duration()) +

@@ -132,6 +132,7 @@ TEST(PoseGraph2DTest, TwoNodesMeetTheInformationWeightedMean) {
   PoseGraph2D graph(TightOptions());
   ASSERT_TRUE(graph.AddNode({0, Pose2(), false}).ok());
   ASSERT_TRUE(graph.AddNode({1, Pose2(0.3, -0.4, 0.2), false}).ok());
+  ASSERT_TRUE(graph.AddNode({2, Pose2(7, 7, 1), false}).ok());  // no edges: stays put
   ASSERT_TRUE(graph
                   .AddEdge(Edge(0, 1, Pose2(1, 0, 0), PoseGraphEdge::kSequential,
                                 Eigen::Matrix3d::Identity()))
@@ -148,6 +149,7 @@ TEST(PoseGraph2DTest, TwoNodesMeetTheInformationWeightedMean) {
   // The cost is flat to rounding within ~1e-8 of a non-zero-residual optimum (its change
   // there is below 1e-16 of it), so that is as near as any step can tell.
   EXPECT_TRUE(PoseNear(graph.NodePose(1), Pose2(1.75, 0, 0), 1e-7, 1e-7));
+  EXPECT_TRUE(PoseNear(graph.NodePose(2), Pose2(7, 7, 1), 0.0, 0.0));
   // Residual cost: 1/2 (1 * 0.75^2 + 3 * 0.25^2).
   EXPECT_NEAR(summary.final_cost, 0.5 * (0.5625 + 0.1875), 1e-12);
   EXPECT_NEAR(graph.EdgeResidualChi2(0), 0.5625, 1e-7);
