@@ -143,6 +143,11 @@ class Schema {
   void AddPsm(frontend::PsmOptions* o);
   void AddLaserOdometry(frontend::LaserOdometryOptions* o);
   void AddFrontend(frontend::FastSlamOptions* o);
+  void AddScanToMapMatcher(frontend::ScanToMapMatcherOptions* o);
+  void AddDistanceMap(mapping::LocalDistanceMapOptions* o);
+  void AddCorrelativeSearch(backend::CorrelativeScanMatcherOptions* o);
+  void AddBackEnd(backend::HybridSlamOptions* o);
+  void PoseGraphKeys(backend::PoseGraphOptions* o);
   void AddGrid(mapping::OccupancyGridOptions* o);
   void AddLocalization(frontend::MonteCarloLocalizationOptions* o);
   void AddReader(CarmenReaderOptions* o);
@@ -163,6 +168,9 @@ Schema::Schema(HslamConfig* config) {
   End();
   Begin("frontend", "The FastSLAM particle filter of --method frontend (the first paper).");
   AddFrontend(&config->frontend);
+  End();
+  Begin("backend", "The pose-graph back end of --method hybrid and hslam refine.");
+  AddBackEnd(&config->hybrid);
   End();
   Begin("grid", "The occupancy grid of every method (the frontend's grids too).");
   AddGrid(&config->grid);
@@ -258,6 +266,159 @@ void Schema::AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o) {
          "Motions shorter than this (metres) have no direction: the whole turn is rot2.");
 }
 
+void Schema::AddScanToMapMatcher(frontend::ScanToMapMatcherOptions* o) {
+  Integer("max_points", &o->max_points,
+          "At most this many end points of a scan are used (evenly spread over the hits).");
+  Number("max_range_m", &o->max_range_m,
+         "Hits farther than this from the laser are not used (metres).");
+  Integer("max_iterations", &o->max_iterations, "Gauss-Newton iterations at most ...");
+  Number("min_step_m", &o->min_step_m, "... stopping at a step below this (metres) ...");
+  Number("min_step_rad", &o->min_step_rad, "... and this (radians).");
+  Number("huber_m", &o->huber_m, "Point-to-map distances above this get Huber weights (metres).");
+  Number("max_step_m", &o->max_step_m,
+         "Longer steps are scaled down to this (metres): the map is a good model only nearby ...");
+  Number("max_step_rad", &o->max_step_rad, "... and the same for the rotation (radians).");
+  Number("min_incidence_cos", &o->min_incidence_cos,
+         "Polar range error = map distance / cos(beam, normal), the cosine floored at this.");
+  Number("error_cap_m", &o->error_cap_m,
+         "Points whose polar range error exceeds this are not associated (metres).");
+  Number("inlier_distance_m", &o->inlier_distance_m,
+         "Points nearer to the map than this count as inliers (metres).");
+  Number("map_sigma_m", &o->map_sigma_m,
+         "Sigma of one point's distance to the map (metres, tempered): map against prior.");
+}
+
+void Schema::AddDistanceMap(mapping::LocalDistanceMapOptions* o) {
+  Number("half_size_m", &o->half_size_m,
+         "Half side of the window (metres): useful laser range plus the largest pose error.");
+  Number("occupied_probability", &o->occupied_probability,
+         "Cells known with p >= this are obstacles.");
+  Number("max_distance_m", &o->max_distance_m,
+         "Distances are clipped here (metres): far from walls only the direction matters.");
+}
+
+void Schema::AddCorrelativeSearch(backend::CorrelativeScanMatcherOptions* o) {
+  Number("linear_window_m", &o->linear_window_m,
+         "Translations searched: +- this around the estimate in x and y (metres).");
+  Number("angular_window_rad", &o->angular_window_rad,
+         "Rotations searched: +- this around the estimate's heading (radians).");
+  Number("max_range_m", &o->max_range_m, "Hits farther than this are not used (metres).");
+  Integer("max_points", &o->max_points, "At most this many points are scored ...");
+  Integer("min_points", &o->min_points, "... and with fewer the match is refused.");
+  Integer("branch_and_bound_depth", &o->branch_and_bound_depth,
+          "Levels of the branch-and-bound tree (a root covers 2^(depth-1) cells a side).");
+  Number("min_score", &o->min_score,
+         "Matches scoring below this (mean cell probability, 0..1) are rejected.");
+}
+
+void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
+  backend::BackEndOptions* o = &hybrid->back_end;
+  Number("keyframe_distance_m", &o->keyframe_distance_m,
+         "A keyframe once the best particle moved this far since the last one (metres) ...");
+  Number("keyframe_angle_rad", &o->keyframe_angle_rad, "... or turned this much (radians).");
+  Number("sequential_covariance_scale", &o->sequential_covariance_scale,
+         "Sequential edge covariance: this * H^-1 of the PSM match of the two keyframes ...");
+  Number("sequential_floor_sigma_m", &o->sequential_floor_sigma_m,
+         "... plus this sigma squared (metres) ...");
+  Number("sequential_floor_sigma_rad", &o->sequential_floor_sigma_rad,
+         "... and this (radians) on the diagonal.");
+  Number("sequential_sigma_per_m", &o->sequential_sigma_per_m,
+         "When PSM fails: sigma_xy = floor + this * distance (metres per metre) ...");
+  Number("sequential_sigma_rad_per_m", &o->sequential_sigma_rad_per_m,
+         "... and sigma_yaw = floor + this * distance (radians per metre).");
+  Number("consistency_window_m", &o->consistency_window_m,
+         "A verified closure is added once another found within this much path agrees ...");
+  Number("consistency_m", &o->consistency_m,
+         "... both placing the newer keyframe within this (metres) ...");
+  Number("consistency_per_m", &o->consistency_per_m,
+         "... plus this per metre of path between their keyframes ...");
+  Number("consistency_rad", &o->consistency_rad, "... and this (radians) of the same pose.");
+  Number("optimize_chi2", &o->optimize_chi2,
+         "A new loop edge with a chi-square above this at the estimate optimises at once ...");
+  Integer("optimize_every_loops", &o->optimize_every_loops,
+          "... otherwise the graph is optimised every this many loop edges (and at the end).");
+  Number("reject_chi2", &o->reject_chi2,
+         "After optimising, loop edges with a chi-square above this are disabled (3 dof).");
+  Choice("sequential_source", &hybrid->sequential_source, &backend::ParseSequentialSource,
+         &backend::SequentialSourceName, "filter, track",
+         "Sequential edges and in-between scans: the best particle's motion or the laser track.");
+  Boolean("feedback", &hybrid->feedback,
+          "Move the filter into the corrected frame (and rebuild its map) after optimising ...");
+  Number("feedback_min_shift_m", &hybrid->feedback_min_shift_m,
+         "... when the newest keyframe moved at least this far (metres) ...");
+  Number("feedback_min_shift_rad", &hybrid->feedback_min_shift_rad, "... or turned this much.");
+  Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
+  backend::LoopClosureOptions* l = &o->loop;
+  Number("min_travel_m", &l->min_travel_m,
+         "Candidates: keyframes the robot left at least this far of path ago (metres) ...");
+  Number("search_radius_m", &l->search_radius_m,
+         "... within this distance of the new keyframe's estimate (metres) ...");
+  Number("search_radius_per_m", &l->search_radius_per_m,
+         "... growing by this per metre travelled since the last closure ...");
+  Number("max_search_radius_m", &l->max_search_radius_m, "... up to this (metres).");
+  Integer(
+      "wide_search_every", &l->wide_search_every,
+      "Every this many keyframes the wide search covers all of max_search_radius_m (0: never).");
+  Integer("max_candidates", &l->max_candidates,
+          "At most this many candidates per keyframe, nearest first ...");
+  Number("candidate_spacing_m", &l->candidate_spacing_m,
+         "... from submaps at least this far apart along the path (metres).");
+  Number("submap_travel_m", &l->submap_travel_m,
+         "A submap holds the keyframes within this path distance of its centre (metres) ...");
+  Integer("max_submap_keyframes", &l->max_submap_keyframes, "... at most this many of them.");
+  Number("submap_resolution_m", &l->submap_resolution_m, "Submap cell size (metres).");
+  Number("submap_max_range_m", &l->submap_max_range_m, "Submap insertion range (metres).");
+  Integer("cached_submaps", &l->cached_submaps, "Submaps kept built (least recently used out).");
+  Number("max_refinement_shift_m", &l->max_refinement_shift_m,
+         "Refused: the fine refinement moved farther than this from the lattice match (metres).");
+  Number("min_inlier_fraction", &l->min_inlier_fraction,
+         "Refused: fewer than this share of the refined points lie near the submap's walls.");
+  Number("refinement_covariance_scale", &l->refinement_covariance_scale,
+         "Loop edge covariance: this * H^-1 of the refinement ...");
+  Number("floor_sigma_m", &l->floor_sigma_m, "... plus this sigma squared (metres) ...");
+  Number("floor_sigma_rad", &l->floor_sigma_rad, "... and this (radians) on the diagonal.");
+  Begin("narrow_search", "Branch-and-bound search while the search radius fits its window.");
+  AddCorrelativeSearch(&l->narrow_search);
+  End();
+  Begin("wide_search", "Branch-and-bound search beyond: metres of drift, +-30 degrees.");
+  AddCorrelativeSearch(&l->wide_search);
+  End();
+  Begin("correlation_grid", "The submaps' correlation grids.");
+  Number("smoothing_sigma_m", &l->correlation_grid.smoothing_sigma_m,
+         "Near misses score: max over neighbours of p * exp(-d^2 / 2 sigma^2) (metres; 0 off).");
+  Integer("max_side_cells", &l->correlation_grid.max_side_cells,
+          "Wider or taller windows are clipped around their centre (cells).");
+  End();
+  Begin("refinement", "Fine step of a loop match: Gauss-Newton on the submap's distance map.");
+  AddScanToMapMatcher(&l->refinement);
+  End();
+  Begin("distance_map", "The distance map of the fine step.");
+  AddDistanceMap(&l->distance_map);
+  End();
+  End();
+  Begin("graph", "The Ceres pose graph (SPARSE_NORMAL_CHOLESKY on SuiteSparse).");
+  PoseGraphKeys(&o->graph);
+  End();
+}
+
+void Schema::PoseGraphKeys(backend::PoseGraphOptions* o) {
+  Integer("max_iterations", &o->max_iterations, "Levenberg-Marquardt iterations per optimisation.");
+  Number("function_tolerance", &o->function_tolerance,
+         "Stop when a step lowers the cost by less than this share (Ceres).");
+  Number("parameter_tolerance", &o->parameter_tolerance,
+         "Stop when a step is smaller than this relative to the poses (Ceres).");
+  Number("gradient_tolerance", &o->gradient_tolerance,
+         "Stop when the gradient's max-norm falls below this (Ceres).");
+  Number("initial_trust_region_radius", &o->initial_trust_region_radius,
+         "Levenberg-Marquardt's first trust region (its first damping is about 1 / this).");
+  Choice("loop_loss", &o->loop_loss, &backend::ParseLoopLoss, &backend::LoopLossName,
+         "none, huber, cauchy", "Robust loss on loop edges (sequential edges get none) ...");
+  Number("loop_loss_scale", &o->loop_loss_scale,
+         "... and its scale in standard deviations of the whitened residual.");
+  Integer("num_threads", &o->num_threads,
+          "Threads of the Jacobian evaluation (1 keeps results bit-identical).");
+}
+
 void Schema::AddFrontend(frontend::FastSlamOptions* o) {
   Begin("particles", "The particle set.");
   Integer("count", &o->particles.count, "Number of particles N (--particles).");
@@ -340,34 +501,10 @@ void Schema::AddFrontend(frontend::FastSlamOptions* o) {
          "log w += likelihood_scale * sum log p(z_i) - c (K_T e_position + K_R e_rotation).");
   Boolean("refine", &o->refine, "Refine each sampled pose against the map before weighting it.");
   Begin("matcher", "Scan-to-map refinement: Gauss-Newton on a distance map, prediction as prior.");
-  Integer("max_points", &o->matcher.max_points,
-          "At most this many end points of a scan are used (evenly spread over the hits).");
-  Number("max_range_m", &o->matcher.max_range_m,
-         "Hits farther than this from the laser are not used (metres).");
-  Integer("max_iterations", &o->matcher.max_iterations, "Gauss-Newton iterations at most ...");
-  Number("min_step_m", &o->matcher.min_step_m, "... stopping at a step below this (metres) ...");
-  Number("min_step_rad", &o->matcher.min_step_rad, "... and this (radians).");
-  Number("huber_m", &o->matcher.huber_m,
-         "Point-to-map distances above this get Huber weights (metres).");
-  Number("max_step_m", &o->matcher.max_step_m,
-         "Longer steps are scaled down to this (metres): the map is a good model only nearby ...");
-  Number("max_step_rad", &o->matcher.max_step_rad, "... and the same for the rotation (radians).");
-  Number("min_incidence_cos", &o->matcher.min_incidence_cos,
-         "Polar range error = map distance / cos(beam, normal), the cosine floored at this.");
-  Number("error_cap_m", &o->matcher.error_cap_m,
-         "Points whose polar range error exceeds this are not associated (metres).");
-  Number("inlier_distance_m", &o->matcher.inlier_distance_m,
-         "Points nearer to the map than this count as inliers (metres).");
-  Number("map_sigma_m", &o->matcher.map_sigma_m,
-         "Sigma of one point's distance to the map (metres, tempered): map against prior.");
+  AddScanToMapMatcher(&o->matcher);
   End();
   Begin("distance_map", "The distance map the refinement matches against.");
-  Number("half_size_m", &o->distance_map.half_size_m,
-         "Half side of the window (metres): useful laser range plus the largest pose error.");
-  Number("occupied_probability", &o->distance_map.occupied_probability,
-         "Cells known with p >= this are obstacles.");
-  Number("max_distance_m", &o->distance_map.max_distance_m,
-         "Distances are clipped here (metres): far from walls only the direction matters.");
+  AddDistanceMap(&o->distance_map);
   End();
   Number("map_gain", &o->map_gain,
          "Eq. 2's K_m: the log-odds of one scan's insertion are scaled by K_m * w_p.");
@@ -491,9 +628,33 @@ const char* Describe(const YAML::Node& node) {
   return "nothing";
 }
 
+// `text` with its control characters escaped (\n, \r, \t, \xHH): keys, values and YAML
+// messages echo the input, and a line break there would split the one-line error.
+std::string Escaped(const std::string& text) {
+  std::string escaped;
+  for (const char c : text) {
+    const auto byte = static_cast<unsigned char>(c);
+    if (c == '\n') {
+      escaped += "\\n";
+    } else if (c == '\r') {
+      escaped += "\\r";
+    } else if (c == '\t') {
+      escaped += "\\t";
+    } else if (byte < 0x20 || byte == 0x7f) {
+      constexpr char kHex[] = "0123456789abcdef";
+      escaped += {'\\', 'x', kHex[byte >> 4], kHex[byte & 0xf]};
+    } else {
+      escaped += c;
+    }
+  }
+  return escaped;
+}
+
+std::string Quoted(const std::string& text) { return "'" + Escaped(text) + "'"; }
+
 // "expects a number, got 'abc'".
 std::string TypeError(const Field& field, const std::string& text) {
-  return "expects " + field.expects + ", got '" + text + "'";
+  return "expects " + field.expects + ", got " + Quoted(text);
 }
 
 // Applies the mapping `node` (the section `section`, "" at the top) onto the schema.
@@ -505,7 +666,7 @@ Status ApplyMapping(const Schema& schema, const YAML::Node& node, const std::str
         Where(file, node.Mark()) +
         (section.empty() ? std::string("the configuration") : "'" + section + "'") +
         " must be a mapping of keys, got " +
-        (node.IsScalar() ? "'" + node.Scalar() + "'" : Describe(node)));
+        (node.IsScalar() ? Quoted(node.Scalar()) : Describe(node)));
   }
   std::set<std::string> seen;
   for (const auto& entry : node) {
@@ -515,7 +676,7 @@ Status ApplyMapping(const Schema& schema, const YAML::Node& node, const std::str
       return Status::InvalidInput(Where(file, key_node.Mark()) + "keys must be plain names");
     const std::string key = section.empty() ? key_node.Scalar() : section + "." + key_node.Scalar();
     if (!seen.insert(key).second)
-      return Status::InvalidInput(Where(file, key_node.Mark()) + "duplicate key '" + key + "'");
+      return Status::InvalidInput(Where(file, key_node.Mark()) + "duplicate key " + Quoted(key));
     if (const Field* field = schema.Find(key)) {
       // A missing value's mark points past the key's line.
       const YAML::Mark mark =
@@ -529,8 +690,8 @@ Status ApplyMapping(const Schema& schema, const YAML::Node& node, const std::str
     } else if (schema.IsSection(key)) {
       if (Status s = ApplyMapping(schema, value, key, file); !s.ok()) return s;
     } else {
-      return Status::InvalidInput(Where(file, key_node.Mark()) + "unknown key '" + key +
-                                  "' (hslam config --dump lists every key)");
+      return Status::InvalidInput(Where(file, key_node.Mark()) + "unknown key " + Quoted(key) +
+                                  " (hslam config --dump lists every key)");
     }
   }
   return Status::Ok();
@@ -543,6 +704,14 @@ std::string Trim(const std::string& text) {
 }
 
 }  // namespace
+
+backend::HybridSlamOptions HslamConfig::HybridOptions() const {
+  backend::HybridSlamOptions options = hybrid;
+  options.filter = FilterOptions();
+  options.laser_odometry = laser_odometry;
+  options.back_end.psm = laser_odometry.psm;
+  return options;
+}
 
 frontend::FastSlamOptions HslamConfig::FilterOptions() const {
   frontend::FastSlamOptions options = frontend;
@@ -557,7 +726,7 @@ Status LoadConfigFile(const std::string& path, HslamConfig* config) {
   } catch (const YAML::BadFile&) {
     return Status::InvalidInput(path + ": cannot read the configuration file");
   } catch (const YAML::Exception& e) {
-    return Status::InvalidInput(Where(path, e.mark) + "YAML syntax error: " + e.msg);
+    return Status::InvalidInput(Where(path, e.mark) + "YAML syntax error: " + Escaped(e.msg));
   }
   const Schema schema(config);
   if (Status s = ApplyMapping(schema, root, "", path); !s.ok()) return s;
@@ -567,7 +736,8 @@ Status LoadConfigFile(const std::string& path, HslamConfig* config) {
 Status ApplyOverride(const std::string& assignment, HslamConfig* config) {
   const size_t equals = assignment.find('=');
   if (equals == std::string::npos)
-    return Status::InvalidInput("--set expects KEY=VALUE, got '" + assignment + "'");
+    return Status::InvalidInput("--set expects KEY=VALUE, got " + Quoted(assignment));
+  const std::string shown = "--set " + Escaped(assignment) + ": ";
   const std::string key = Trim(assignment.substr(0, equals));
   const std::string text = Trim(assignment.substr(equals + 1));
   HslamConfig updated = *config;
@@ -575,13 +745,11 @@ Status ApplyOverride(const std::string& assignment, HslamConfig* config) {
   const Field* field = schema.Find(key);
   if (field == nullptr) {
     if (schema.IsSection(key))
-      return Status::InvalidInput("--set " + assignment + ": '" + key +
-                                  "' is a section, not a key");
-    return Status::InvalidInput("--set " + assignment + ": unknown key '" + key +
-                                "' (hslam config --dump lists every key)");
+      return Status::InvalidInput(shown + Quoted(key) + " is a section, not a key");
+    return Status::InvalidInput(shown + "unknown key " + Quoted(key) +
+                                " (hslam config --dump lists every key)");
   }
-  if (!field->set(text))
-    return Status::InvalidInput("--set " + assignment + ": " + TypeError(*field, text));
+  if (!field->set(text)) return Status::InvalidInput(shown + TypeError(*field, text));
   *config = updated;
   return Status::Ok();
 }
@@ -594,6 +762,7 @@ Status ValidateConfig(const HslamConfig& config, const std::string& source) {
   if (!config.laser_odometry.IsValid(&why)) return fail("psm/laser_odometry");
   if (!config.FilterOptions().IsValid(&why)) return fail("frontend");
   if (!config.grid.IsValid(&why)) return fail("grid");
+  if (!config.HybridOptions().IsValid(&why)) return fail("backend");
   if (!config.localization.IsValid(&why)) return fail("localization");
   if (config.reader.max_kept_warnings < 0) {
     why = "max_kept_warnings must be >= 0";

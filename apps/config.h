@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "backend/hybrid_slam.h"
 #include "core/carmen_reader.h"
 #include "core/status.h"
 #include "frontend/fastslam.h"
@@ -19,6 +20,9 @@ namespace hslam::apps {
 //   laser_odometry:  laser_odometry (the psm method and the filter's motion track)
 //   frontend:        frontend (the FastSLAM particle filter), with nested particles,
 //                    proposal, velocity, fusion, likelihood, matcher, distance_map
+//   backend:         hybrid (the back end of --method hybrid and hslam refine: keyframes,
+//                    feedback, loop, graph; hybrid.filter and hybrid.laser_odometry are
+//                    not keys, they come from the sections above)
 //   grid:            grid (the occupancy grid of every method; it replaces frontend.grid)
 //   localization:    localization (Monte Carlo localization), with motion, likelihood,
 //                    global_likelihood
@@ -30,9 +34,13 @@ struct HslamConfig {
   frontend::FastSlamOptions frontend;
   mapping::OccupancyGridOptions grid;
   frontend::MonteCarloLocalizationOptions localization;
+  backend::HybridSlamOptions hybrid;
 
   // The filter's options with the shared grid section filled in.
   frontend::FastSlamOptions FilterOptions() const;
+  // The hybrid pipeline's options: the back-end section with the filter, laser odometry
+  // and PSM sections filled in.
+  backend::HybridSlamOptions HybridOptions() const;
 };
 
 // Reads the YAML file at `path` onto *config: the keys present replace those values, the

@@ -1,10 +1,14 @@
 // hslam localize: Monte Carlo localization of a logged run in a saved map (SPEC §2.7, §3).
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "apps/commands.h"
+#include "apps/config.h"
 #include "core/carmen_reader.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
@@ -18,7 +22,8 @@ namespace hslam::apps {
 namespace {
 
 constexpr const char* kPrefix = "hslam localize: ";
-// Global localization draws this many particles per tracking particle (20000 for 200).
+// --particles N sets a global localization's particles to this many times N (20000 for
+// 200, the configuration's defaults).
 constexpr int kGlobalParticlesPerParticle = 100;
 
 constexpr const char* kSummary =
@@ -28,7 +33,11 @@ constexpr const char* kSummary =
     "globally from particles spread over the map's free cells (--global). A robot that gets\n"
     "lost (kidnapped) is localized globally again. Writes DIR/trajectory.tum (one pose per\n"
     "laser scan), DIR/report.json (timing, particles, convergence) and DIR/map.png (the\n"
-    "trajectory on the map).";
+    "trajectory on the map).\n"
+    "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
+    "KEY=VALUE, then the flags below (--particles, --hit-extension, --seed, --strict), which\n"
+    "win. The localization and reader sections apply; the other sections are checked but\n"
+    "unused. An unknown key, a wrong value or a missing file is an error (exit code 2).";
 
 // Parses "x,y,theta" (three finite numbers).
 bool ParseInitialPose(const std::string& text, Pose2* pose) {
@@ -44,9 +53,39 @@ bool ParseInitialPose(const std::string& text, Pose2* pose) {
   return true;
 }
 
+// The run's settings: defaults, then --config FILE, then each --set, then the explicit
+// flags, then the options' IsValid. Fails (InvalidInput) with the reason.
+Status AssembleLocalizeConfig(const ArgumentParser& parser, HslamConfig* config) {
+  if (Status s = BuildConfig(parser.Get("--config"), parser.GetAll("--set"), config); !s.ok())
+    return Status::InvalidInput(kPrefix + s.message());
+  frontend::MonteCarloLocalizationOptions& options = config->localization;
+  if (parser.Has("--particles")) {
+    int particles = 0;
+    if (Status s = parser.GetInt("--particles", &particles); !s.ok()) return s;
+    if (particles < 1 || particles > 10000)
+      return Status::InvalidInput(std::string(kPrefix) + "--particles must be in [1, 10000]");
+    options.particles = particles;
+    options.global_particles = kGlobalParticlesPerParticle * particles;
+  }
+  if (parser.Has("--hit-extension"))
+    if (Status s = parser.GetDouble("--hit-extension", &options.hit_extension_cells); !s.ok())
+      return s;
+  if (parser.Has("--seed")) {
+    int seed = 1;
+    if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return s;
+    options.seed = static_cast<std::uint64_t>(seed);
+  }
+  if (parser.Has("--strict")) config->reader.strict = true;
+  if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(kPrefix + why);
+  return Status::Ok();
+}
+
 struct LocalizeReport {
   std::string log_path;
   std::string map_path;
+  // The --config file ("" without one) and the --set assignments, in order.
+  std::string config_path;
+  std::vector<std::string> config_overrides;
   bool global = false;
   unsigned long long seed = 0;
   int scans = 0;
@@ -69,6 +108,12 @@ std::string FormatReport(const LocalizeReport& report,
   json.Key("method").Value("mcl");
   json.Key("mode").Value(report.global ? "global" : "tracking");
   json.Key("seed").Value(static_cast<long long>(report.seed));
+  if (!report.config_path.empty()) json.Key("config").Value(report.config_path);
+  if (!report.config_overrides.empty()) {
+    json.Key("config_overrides").BeginArray();
+    for (const std::string& assignment : report.config_overrides) json.Value(assignment);
+    json.EndArray();
+  }
   json.Key("scans_read").Value(report.scans);
   json.Key("scans_processed").Value(stats.scans);
   json.Key("skipped_lines").Value(report.skipped_lines);
@@ -119,15 +164,21 @@ int RunLocalizeCommand(int argc, char** argv) {
   parser.AddOption("--initial", "X,Y,THETA", "track from this pose (m, m, rad; map frame)");
   parser.AddFlag("--global", "localize globally (exactly one of --initial, --global)");
   parser.AddOption("--particles", "N",
-                   "particles while tracking; a global start uses 100 x N until it converges",
+                   "particles while tracking (localization.particles); sets a global start's "
+                   "localization.global_particles to 100 x N",
                    "200");
   parser.AddOption("--hit-extension", "CELLS",
                    "lengthen each hit by this many map cells before scoring it (walls drawn in "
-                   "a map start at a pixel edge, half a cell before its centre)",
+                   "a map start at a pixel edge, half a cell before its centre; "
+                   "localization.hit_extension_cells)",
                    "0.5");
-  parser.AddOption("--seed", "N", "random seed", "1");
-  parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
+  parser.AddOption("--seed", "N", "random seed (localization.seed)", "1");
+  parser.AddFlag("--strict",
+                 "fail on the first bad log line instead of skipping it (reader.strict)");
   parser.AddFlag("--quiet", "print nothing but errors");
+  parser.AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
+  parser.AddRepeatedOption("--set", "KEY=VALUE",
+                           "override one configuration key (e.g. localization.particles=500)");
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;
@@ -140,20 +191,9 @@ int RunLocalizeCommand(int argc, char** argv) {
     return ExitCodeFor(Status::InvalidInput(std::string(kPrefix) +
                                             "--initial needs x,y,theta (m, m, rad), got '" +
                                             parser.Get("--initial") + "'"));
-  frontend::MonteCarloLocalizationOptions options;
-  int particles = 0, seed = 0;
-  if (Status s = parser.GetInt("--particles", &particles); !s.ok()) return ExitCodeFor(s);
-  if (Status s = parser.GetInt("--seed", &seed); !s.ok()) return ExitCodeFor(s);
-  if (Status s = parser.GetDouble("--hit-extension", &options.hit_extension_cells); !s.ok())
-    return ExitCodeFor(s);
-  if (particles < 1 || particles > 10000)
-    return ExitCodeFor(
-        Status::InvalidInput(std::string(kPrefix) + "--particles must be in [1, 10000]"));
-  options.particles = particles;
-  options.global_particles = kGlobalParticlesPerParticle * particles;
-  options.seed = static_cast<std::uint64_t>(seed);
-  if (std::string why; !options.IsValid(&why))
-    return ExitCodeFor(Status::InvalidInput(kPrefix + why));
+  HslamConfig config;
+  if (Status s = AssembleLocalizeConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
+  const frontend::MonteCarloLocalizationOptions& options = config.localization;
 
   const std::string map_path = parser.Get("--map");
   mapping::MapImage map;
@@ -161,8 +201,7 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (std::string why; !frontend::MonteCarloLocalization::IsUsableMap(map, options, &why))
     return ExitCodeFor(Status::InvalidInput(map_path + ": " + why));
 
-  CarmenReaderOptions reader_options;
-  reader_options.strict = parser.Has("--strict");
+  const CarmenReaderOptions& reader_options = config.reader;
   SensorLog log;
   const std::string log_path = parser.Positional(0);
   const bool quiet = parser.Has("--quiet");
@@ -186,8 +225,10 @@ int RunLocalizeCommand(int argc, char** argv) {
   LocalizeReport report;
   report.log_path = log_path;
   report.map_path = map_path;
+  report.config_path = parser.Get("--config");
+  report.config_overrides = parser.GetAll("--set");
   report.global = global;
-  report.seed = static_cast<unsigned long long>(seed);
+  report.seed = static_cast<unsigned long long>(options.seed);
   report.scans = static_cast<int>(scans.size());
   report.skipped_lines = log.skipped_lines;
   report.log_duration_s = log.Duration();

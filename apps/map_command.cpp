@@ -10,9 +10,12 @@
 #include "apps/interrupt.h"
 #include "apps/progress.h"
 #include "apps/run_outputs.h"
+#include "backend/hybrid_slam.h"
 #include "core/carmen_reader.h"
+#include "core/g2o_io.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
+#include "core/trajectory_io.h"
 #include "frontend/fastslam.h"
 #include "frontend/fastslam_runner.h"
 #include "frontend/laser_odometry.h"
@@ -27,8 +30,10 @@ constexpr const char* kSummary =
     "(the trajectory on the map) and DIR/report.json.\n"
     "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
     "seeded by wheel odometry, or by a constant-velocity guess with --motion laser),\n"
-    "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map).\n"
-    "hybrid is being built and is refused until it lands.\n"
+    "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map),\n"
+    "hybrid (the default: the front end's keyframes in a Ceres pose graph with verified\n"
+    "loop closures, fed back to the filter; the map rebuilt from the corrected poses; also\n"
+    "writes DIR/graph.g2o and DIR/keyframes.tum, the keyframes' scan times and poses).\n"
     "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
     "KEY=VALUE, then the flags below (--motion, --particles, ...), which win.";
 
@@ -80,7 +85,7 @@ std::string MethodSettings(const std::string& method, const HslamConfig& config)
   const frontend::FastSlamOptions& filter = config.frontend;
   std::string line = "method " + method + ", motion " + frontend::MotionSourceName(filter.motion) +
                      ", grid " + Num(config.grid.resolution_m) + " m";
-  if (method == "frontend") {
+  if (method == "frontend" || method == "hybrid") {
     line += ", " + std::to_string(filter.particles.count) + " particles, map " +
             frontend::MapModeName(filter.map_mode) + ", measurement " +
             frontend::MeasurementModelName(filter.measurement) + ", seed " +
@@ -94,26 +99,36 @@ std::string MethodSettings(const std::string& method, const HslamConfig& config)
   return line;
 }
 
+// DIR/graph.g2o (the optimised graph, rejected loop edges left out) and DIR/keyframes.tum
+// (each keyframe's scan time and corrected pose, in node-id order).
+Status WriteBackEndOutputs(const std::string& dir, const backend::BackEnd& back_end) {
+  if (Status s = WriteG2o(dir + "/graph.g2o", backend::PoseGraphToG2o(back_end.graph())); !s.ok())
+    return s;
+  Trajectory keyframes;
+  for (std::size_t i = 0; i < back_end.keyframes().size(); ++i)
+    keyframes.push_back({back_end.keyframes()[i].time_s, back_end.poses()[i]});
+  return WriteTumTrajectory(dir + "/keyframes.tum", keyframes);
+}
+
 }  // namespace
 
 int RunMapCommand(int argc, char** argv) {
   ArgumentParser parser("map", kSummary);
   parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
-  parser.AddOption("--method", "NAME",
-                   "frontend, psm or odometry (hybrid: not yet available; the default becomes "
-                   "hybrid when it lands)",
-                   "psm");
+  parser.AddOption("--method", "NAME", "hybrid, frontend, psm or odometry", "hybrid");
   parser.AddOption("--motion", "MODEL",
                    "odometry (wheel odometry with PSM), laser (ignore odometry), imu-velocity or "
-                   "imu-psm (IMU + laser; frontend only)",
+                   "imu-psm (IMU + laser; hybrid and frontend)",
                    "odometry");
   parser.AddOption("--particles", "N", "particles of the frontend filter", "50");
   parser.AddOption("--map-mode", "MODE",
-                   "weighted (one particle-weighted grid, Eq. 2) or per-particle (frontend)",
+                   "weighted (one particle-weighted grid, Eq. 2) or per-particle (the filter of "
+                   "hybrid and frontend)",
                    "weighted");
   parser.AddOption("--measurement", "MODEL",
-                   "energy (Eq. 2) or likelihood-field particle weights (frontend)", "energy");
+                   "energy (Eq. 2) or likelihood-field particle weights (hybrid, frontend)",
+                   "energy");
   parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
   parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
   parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
@@ -126,10 +141,7 @@ int RunMapCommand(int argc, char** argv) {
 
   const Stopwatch wall;
   const std::string method = parser.Get("--method");
-  if (method != "odometry" && method != "psm" && method != "frontend") {
-    if (method == "hybrid")
-      return ExitCodeFor(Status::InvalidInput("hslam map: --method " + method +
-                                              " is not available in this version yet"));
+  if (method != "odometry" && method != "psm" && method != "frontend" && method != "hybrid") {
     return ExitCodeFor(Status::InvalidInput("hslam map: unknown --method '" + method +
                                             "' (odometry, psm, frontend, hybrid)"));
   }
@@ -138,9 +150,10 @@ int RunMapCommand(int argc, char** argv) {
   HslamConfig config;
   if (Status s = AssembleMapConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
   const std::string motion = frontend::MotionSourceName(config.frontend.motion);
-  if (method != "frontend" && motion != "odometry" && motion != "laser")
-    return ExitCodeFor(
-        Status::InvalidInput("hslam map: --motion " + motion + " needs --method frontend"));
+  const bool filter_method = method == "frontend" || method == "hybrid";
+  if (!filter_method && motion != "odometry" && motion != "laser")
+    return ExitCodeFor(Status::InvalidInput("hslam map: --motion " + motion +
+                                            " needs --method hybrid or frontend"));
   if (method == "odometry" && motion != "odometry")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));
@@ -175,6 +188,7 @@ int RunMapCommand(int argc, char** argv) {
   std::vector<double> method_ms;
   frontend::LaserOdometryStats psm_stats;
   std::unique_ptr<frontend::FastSlam> filter;
+  backend::HybridSlamRun hybrid;
   Trajectory trajectory;
   if (method == "odometry") {
     trajectory = OdometryAtScans(log);
@@ -188,6 +202,14 @@ int RunMapCommand(int argc, char** argv) {
         !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = filter->BestTrajectory();
+  } else if (method == "hybrid") {
+    const backend::HybridSlamOptions options = config.HybridOptions();
+    if (Status s =
+            backend::RunHybridSlam(log, options, &hybrid, interrupt.flag(), progress.callback());
+        !s.ok())
+      return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+    trajectory = hybrid.trajectory;
+    method_ms = hybrid.scan_ms;
   } else {
     const bool use_odometry = motion == "odometry";
     if (use_odometry && log.odometry.empty())
@@ -208,7 +230,7 @@ int RunMapCommand(int argc, char** argv) {
   std::vector<double> insert_ms;
   // A filter stopped before its first scan has no map yet: the empty grid is written.
   mapping::OccupancyGrid grid =
-      filter != nullptr && filter->stats().scans > 0
+      filter != nullptr && filter->stats().scans > 0 && method == "frontend"
           ? filter->BestMap().Clone()
           : mapping::BuildMapFromTrajectory(mapped_scans, trajectory, grid_options, &insert_ms);
 
@@ -234,6 +256,7 @@ int RunMapCommand(int argc, char** argv) {
                               {"reference_updates", psm_stats.reference_updates},
                               {"odometry_overruled", psm_stats.odometry_overruled}};
   }
+  if (hybrid.filter != nullptr) filter = std::move(hybrid.filter);
   if (filter != nullptr) {
     const frontend::FastSlamStats& stats = filter->stats();
     report.particles = filter_options.particles.count;
@@ -248,9 +271,34 @@ int RunMapCommand(int argc, char** argv) {
     report.map_mode = frontend::MapModeName(filter_options.map_mode);
     report.measurement = frontend::MeasurementModelName(filter_options.measurement);
   }
+  if (hybrid.back_end != nullptr) {
+    const backend::BackEndStats& stats = hybrid.back_end->stats();
+    const int accepted = stats.loops_added - stats.loops_rejected;
+    report.keyframes = stats.keyframes;
+    report.loop_closures_accepted = accepted;
+    report.loop_closures_rejected = static_cast<int>(stats.search.candidates) - accepted;
+    const auto count = [&report](const char* name, double value) {
+      report.method_counters.emplace_back(name, value);
+    };
+    count("keyframes", stats.keyframes);
+    count("loop_candidates", static_cast<double>(stats.search.candidates));
+    count("loops_matched", static_cast<double>(stats.search.matched));
+    count("loops_refused_refinement",
+          static_cast<double>(stats.search.moved + stats.search.few_inliers));
+    count("loops_verified", static_cast<double>(stats.search.found));
+    count("loops_inconsistent", stats.loops_inconsistent);
+    count("loops_added", stats.loops_added);
+    count("loops_rejected_chi2", stats.loops_rejected);
+    count("optimizations", stats.optimizations);
+    count("optimization_s", stats.optimization_time_s);
+    count("reanchors", hybrid.reanchors);
+    count("reanchor_s", hybrid.reanchor_time_s);
+  }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");
   if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
+  if (hybrid.back_end != nullptr)
+    if (Status s = WriteBackEndOutputs(out, *hybrid.back_end); !s.ok()) return ExitCodeFor(s);
   if (partial) {
     std::fprintf(stderr,
                  "hslam map: interrupted after %d of %d scans; wrote partial outputs to %s\n",
@@ -268,8 +316,8 @@ int RunMapCommand(int argc, char** argv) {
       counters.pop_back();
       std::printf("%s\n", counters.c_str());
     }
-    std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json}\n",
-                out.c_str());
+    std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json%s}\n",
+                out.c_str(), hybrid.back_end != nullptr ? ", graph.g2o, keyframes.tum" : "");
   }
   return 0;
 }

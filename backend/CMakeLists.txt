@@ -1,6 +1,9 @@
 add_library(hslam_backend
   pose_graph_2d.cpp
   correlative_scan_matcher.cpp
+  loop_closure.cpp
+  back_end.cpp
+  hybrid_slam.cpp
 )
 target_include_directories(hslam_backend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_backend PUBLIC hslam_core hslam_mapping hslam_frontend Ceres::ceres)

@@ -152,6 +152,30 @@ std::string CheckInformation(const Eigen::Matrix3d& information,
 
 }  // namespace
 
+bool ParseLoopLoss(const std::string& name, PoseGraphOptions::Loss* out) {
+  if (name == "none")
+    *out = PoseGraphOptions::Loss::kNone;
+  else if (name == "huber")
+    *out = PoseGraphOptions::Loss::kHuber;
+  else if (name == "cauchy")
+    *out = PoseGraphOptions::Loss::kCauchy;
+  else
+    return false;
+  return true;
+}
+
+const char* LoopLossName(PoseGraphOptions::Loss loss) {
+  switch (loss) {
+    case PoseGraphOptions::Loss::kNone:
+      return "none";
+    case PoseGraphOptions::Loss::kHuber:
+      return "huber";
+    case PoseGraphOptions::Loss::kCauchy:
+      return "cauchy";
+  }
+  return "?";
+}
+
 bool PoseGraphOptions::IsValid(std::string* why) const {
   const auto fail = [why](const char* reason) {
     if (why != nullptr) *why = reason;

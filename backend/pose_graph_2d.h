@@ -61,6 +61,10 @@ struct PoseGraphOptions {
   bool IsValid(std::string* why) const;
 };
 
+// "none", "huber", "cauchy" (false on anything else), and back.
+bool ParseLoopLoss(const std::string& name, PoseGraphOptions::Loss* out);
+const char* LoopLossName(PoseGraphOptions::Loss loss);
+
 // What one Optimize() call did.
 struct PoseGraphSummary {
   // Levenberg-Marquardt steps tried (successful and unsuccessful).

@@ -376,6 +376,18 @@ void FastSlam::InsertWeighted(const LaserScan& scan) {
   }
 }
 
+void FastSlam::Reanchor(const Pose2& T_new_old, mapping::OccupancyGrid map) {
+  if (stats_.scans == 0) return;
+  for (int i = 0; i < particles_.size(); ++i)
+    particles_.SetPose(i, T_new_old * particles_.particle(i).pose);
+  if (options_.map_mode == MapMode::kWeighted) {
+    grids_[0] = std::move(map);
+  } else {
+    for (std::size_t i = 1; i < grids_.size(); ++i) grids_[i] = map.Clone();
+    grids_[0] = std::move(map);
+  }
+}
+
 Pose2 FastSlam::BestPose() const { return particles_.particle(particles_.BestIndex()).pose; }
 
 const mapping::OccupancyGrid& FastSlam::BestMap() const {

@@ -146,7 +146,14 @@ class FastSlam {
   // first odometry pose, or at the origin without odometry.
   void AddScan(const LaserScan& scan, const FastSlamInput& input);
 
-  // The best particle's trajectory, one pose per scan given so far, at the scans' times.
+  // Moves the filter into a corrected frame (the back end's feedback, SPEC §2.8): every
+  // particle's pose becomes T_new_old * pose and `map` (built in the new frame) replaces
+  // the map, of every particle in per-particle mode. The trajectories recorded so far stay
+  // in the frame they were recorded in. Ignored before the first scan.
+  void Reanchor(const Pose2& T_new_old, mapping::OccupancyGrid map);
+
+  // The best particle's trajectory, one pose per scan given so far, at the scans' times
+  // (after Reanchor: each pose in the frame of its time).
   Trajectory BestTrajectory() const;
   // The map of the best particle (the shared weighted grid in weighted mode).
   const mapping::OccupancyGrid& BestMap() const;

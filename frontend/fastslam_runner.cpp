@@ -17,7 +17,8 @@ int CountFrontScans(const SensorLog& log) {
 
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop,
-                   const std::function<void(int done, int total)>* progress) {
+                   const std::function<void(int done, int total)>* progress,
+                   const AfterScanHook* after_scan) {
   const MotionSource motion = filter->options().motion;
   const bool uses_imu = motion == MotionSource::kImuVelocity || motion == MotionSource::kImuPsm;
   if (motion == MotionSource::kOdometry && log.odometry.empty())
@@ -67,6 +68,9 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
         break;
     }
     filter->AddScan(scan, input);
+    if (after_scan != nullptr)
+      if (Status s = (*after_scan)(static_cast<int>(scan_number) - 1, scan, input); !s.ok())
+        return s;
     if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
     if (progress != nullptr) (*progress)(static_cast<int>(scan_number), total);
   }

@@ -225,6 +225,171 @@ frontend:
   # ... those below this share of the weight dropped (the rest renormalised).
   min_insertion_share: 0.1
 
+# The pose-graph back end of --method hybrid and hslam refine.
+backend:
+  # A keyframe once the best particle moved this far since the last one (metres) ...
+  keyframe_distance_m: 0.5
+  # ... or turned this much (radians).
+  keyframe_angle_rad: 0.3
+  # Sequential edge covariance: this * H^-1 of the PSM match of the two keyframes ...
+  sequential_covariance_scale: 10.0
+  # ... plus this sigma squared (metres) ...
+  sequential_floor_sigma_m: 0.01
+  # ... and this (radians) on the diagonal.
+  sequential_floor_sigma_rad: 0.005
+  # When PSM fails: sigma_xy = floor + this * distance (metres per metre) ...
+  sequential_sigma_per_m: 0.05
+  # ... and sigma_yaw = floor + this * distance (radians per metre).
+  sequential_sigma_rad_per_m: 0.02
+  # A verified closure is added once another found within this much path agrees ...
+  consistency_window_m: 6.0
+  # ... both placing the newer keyframe within this (metres) ...
+  consistency_m: 0.1
+  # ... plus this per metre of path between their keyframes ...
+  consistency_per_m: 0.02
+  # ... and this (radians) of the same pose.
+  consistency_rad: 0.03
+  # A new loop edge with a chi-square above this at the estimate optimises at once ...
+  optimize_chi2: 9.0
+  # ... otherwise the graph is optimised every this many loop edges (and at the end).
+  optimize_every_loops: 25
+  # After optimising, loop edges with a chi-square above this are disabled (3 dof).
+  reject_chi2: 16.3
+  # Sequential edges and in-between scans: the best particle's motion or the laser track.
+  sequential_source: track
+  # Move the filter into the corrected frame (and rebuild its map) after optimising ...
+  feedback: true
+  # ... when the newest keyframe moved at least this far (metres) ...
+  feedback_min_shift_m: 0.02
+  # ... or turned this much.
+  feedback_min_shift_rad: 0.01
+  # Loop-closure search: candidates near the estimate, verified against submaps.
+  loop:
+    # Candidates: keyframes the robot left at least this far of path ago (metres) ...
+    min_travel_m: 6.0
+    # ... within this distance of the new keyframe's estimate (metres) ...
+    search_radius_m: 1.5
+    # ... growing by this per metre travelled since the last closure ...
+    search_radius_per_m: 0.05
+    # ... up to this (metres).
+    max_search_radius_m: 6.0
+    # Every this many keyframes the wide search covers all of max_search_radius_m (0: never).
+    wide_search_every: 4
+    # At most this many candidates per keyframe, nearest first ...
+    max_candidates: 2
+    # ... from submaps at least this far apart along the path (metres).
+    candidate_spacing_m: 4.0
+    # A submap holds the keyframes within this path distance of its centre (metres) ...
+    submap_travel_m: 3.0
+    # ... at most this many of them.
+    max_submap_keyframes: 13
+    # Submap cell size (metres).
+    submap_resolution_m: 0.05
+    # Submap insertion range (metres).
+    submap_max_range_m: 15.0
+    # Submaps kept built (least recently used out).
+    cached_submaps: 8
+    # Refused: the fine refinement moved farther than this from the lattice match (metres).
+    max_refinement_shift_m: 0.15
+    # Refused: fewer than this share of the refined points lie near the submap's walls.
+    min_inlier_fraction: 0.6
+    # Loop edge covariance: this * H^-1 of the refinement ...
+    refinement_covariance_scale: 10.0
+    # ... plus this sigma squared (metres) ...
+    floor_sigma_m: 0.03
+    # ... and this (radians) on the diagonal.
+    floor_sigma_rad: 0.01
+    # Branch-and-bound search while the search radius fits its window.
+    narrow_search:
+      # Translations searched: +- this around the estimate in x and y (metres).
+      linear_window_m: 1.0
+      # Rotations searched: +- this around the estimate's heading (radians).
+      angular_window_rad: 0.17453292519943295
+      # Hits farther than this are not used (metres).
+      max_range_m: 10.0
+      # At most this many points are scored ...
+      max_points: 400
+      # ... and with fewer the match is refused.
+      min_points: 20
+      # Levels of the branch-and-bound tree (a root covers 2^(depth-1) cells a side).
+      branch_and_bound_depth: 5
+      # Matches scoring below this (mean cell probability, 0..1) are rejected.
+      min_score: 0.62
+    # Branch-and-bound search beyond: metres of drift, +-30 degrees.
+    wide_search:
+      # Translations searched: +- this around the estimate in x and y (metres).
+      linear_window_m: 5.0
+      # Rotations searched: +- this around the estimate's heading (radians).
+      angular_window_rad: 0.5235987755982988
+      # Hits farther than this are not used (metres).
+      max_range_m: 10.0
+      # At most this many points are scored ...
+      max_points: 400
+      # ... and with fewer the match is refused.
+      min_points: 20
+      # Levels of the branch-and-bound tree (a root covers 2^(depth-1) cells a side).
+      branch_and_bound_depth: 7
+      # Matches scoring below this (mean cell probability, 0..1) are rejected.
+      min_score: 0.66
+    # The submaps' correlation grids.
+    correlation_grid:
+      # Near misses score: max over neighbours of p * exp(-d^2 / 2 sigma^2) (metres; 0 off).
+      smoothing_sigma_m: 0.05
+      # Wider or taller windows are clipped around their centre (cells).
+      max_side_cells: 1024
+    # Fine step of a loop match: Gauss-Newton on the submap's distance map.
+    refinement:
+      # At most this many end points of a scan are used (evenly spread over the hits).
+      max_points: 300
+      # Hits farther than this from the laser are not used (metres).
+      max_range_m: 10.0
+      # Gauss-Newton iterations at most ...
+      max_iterations: 15
+      # ... stopping at a step below this (metres) ...
+      min_step_m: 1e-04
+      # ... and this (radians).
+      min_step_rad: 1e-04
+      # Point-to-map distances above this get Huber weights (metres).
+      huber_m: 0.05
+      # Longer steps are scaled down to this (metres): the map is a good model only nearby ...
+      max_step_m: 0.05
+      # ... and the same for the rotation (radians).
+      max_step_rad: 0.05
+      # Polar range error = map distance / cos(beam, normal), the cosine floored at this.
+      min_incidence_cos: 0.3
+      # Points whose polar range error exceeds this are not associated (metres).
+      error_cap_m: 0.3
+      # Points nearer to the map than this count as inliers (metres).
+      inlier_distance_m: 0.15
+      # Sigma of one point's distance to the map (metres, tempered): map against prior.
+      map_sigma_m: 0.05
+    # The distance map of the fine step.
+    distance_map:
+      # Half side of the window (metres): useful laser range plus the largest pose error.
+      half_size_m: 10.0
+      # Cells known with p >= this are obstacles.
+      occupied_probability: 0.65
+      # Distances are clipped here (metres): far from walls only the direction matters.
+      max_distance_m: 1.0
+  # The Ceres pose graph (SPARSE_NORMAL_CHOLESKY on SuiteSparse).
+  graph:
+    # Levenberg-Marquardt iterations per optimisation.
+    max_iterations: 50
+    # Stop when a step lowers the cost by less than this share (Ceres).
+    function_tolerance: 1e-07
+    # Stop when a step is smaller than this relative to the poses (Ceres).
+    parameter_tolerance: 1e-08
+    # Stop when the gradient's max-norm falls below this (Ceres).
+    gradient_tolerance: 1e-10
+    # Levenberg-Marquardt's first trust region (its first damping is about 1 / this).
+    initial_trust_region_radius: 1e+06
+    # Robust loss on loop edges (sequential edges get none) ...
+    loop_loss: cauchy
+    # ... and its scale in standard deviations of the whitened residual.
+    loop_loss_scale: 3.0
+    # Threads of the Jacobian evaluation (1 keeps results bit-identical).
+    num_threads: 1
+
 # The occupancy grid of every method (the frontend's grids too).
 grid:
   # Side of one square cell (metres; --resolution).

@@ -49,7 +49,8 @@ std::string OtherValue(const std::string& key, const std::string& value) {
   char* end = nullptr;
   const double number = std::strtod(value.c_str(), &end);
   if (*end == '\0') return std::to_string(number + 1.0);
-  for (const char* name : {"laser", "likelihood-field", "per-particle", "scalar"}) {
+  for (const char* name :
+       {"laser", "likelihood-field", "per-particle", "scalar", "filter", "huber"}) {
     HslamConfig config;
     if (ApplyOverride(key + "=" + name, &config).ok()) return name;
   }

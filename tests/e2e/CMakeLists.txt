@@ -5,6 +5,7 @@ hslam_add_test_suite(e2e_tests
   evaluate_command_test.cpp
   psm_accuracy_test.cpp
   frontend_accuracy_test.cpp
+  hybrid_accuracy_test.cpp
   interrupt_test.cpp
   hostile_input_test.cpp
   compare_command_test.cpp

@@ -132,6 +132,62 @@ TEST_F(LocalizeCommandTest, GlobalLocalizationConverges) {
   EXPECT_LE(MeanError(trajectory, truth_, convergence_scan), 0.10);
 }
 
+TEST_F(LocalizeCommandTest, ConfigFileAndSetAreLayeredUnderTheFlags) {
+  WriteTextFile(dir_.File("mcl.yaml"), "localization:\n  particles: 80\n  seed: 3\n");
+  const std::string run = "localize " + Log() + " --map " + Map() + " --initial " + InitialPose() +
+                          " --quiet --config " + dir_.File("mcl.yaml") + " ";
+  // --set wins over the file; the file's other keys stay; each assignment is recorded, and
+  // larger update thresholds mean fewer filter updates (the defaults: 0.1 m, 0.05 rad).
+  std::string out, err;
+  ASSERT_EQ(RunHslam(run +
+                         "--set localization.particles=60 --set localization.update_distance_m=0.5 "
+                         "--set localization.update_angle_rad=0.5 --out " +
+                         dir_.File("set"),
+                     &out, &err),
+            0)
+      << err;
+  const std::string set = ReadTextFile(dir_.File("set/report.json"));
+  EXPECT_EQ(ReportValue(set, "particles"), "60") << set;
+  EXPECT_EQ(ReportValue(set, "global_particles"), "20000") << set;
+  EXPECT_EQ(ReportValue(set, "seed"), "3") << set;
+  EXPECT_EQ(ReportValue(set, "config"), "\"" + dir_.File("mcl.yaml") + "\"") << set;
+  EXPECT_NE(set.find("\"localization.particles=60\""), std::string::npos) << set;
+  EXPECT_NE(set.find("\"localization.update_distance_m=0.5\""), std::string::npos) << set;
+  EXPECT_NE(set.find("\"localization.update_angle_rad=0.5\""), std::string::npos) << set;
+
+  // An explicit flag wins over the file and --set; --particles also sets the global count.
+  ASSERT_EQ(RunHslam(run + "--set localization.particles=60 --particles 40 --seed 4 --out " +
+                         dir_.File("flag"),
+                     &out, &err),
+            0)
+      << err;
+  const std::string flag = ReadTextFile(dir_.File("flag/report.json"));
+  EXPECT_EQ(ReportValue(flag, "particles"), "40") << flag;
+  EXPECT_EQ(ReportValue(flag, "global_particles"), "4000") << flag;
+  EXPECT_EQ(ReportValue(flag, "seed"), "4") << flag;
+  EXPECT_EQ(ReportValue(flag, "converged"), "true") << flag;
+  const int set_updates = std::stoi(ReportValue(set, "updates"));
+  const int flag_updates = std::stoi(ReportValue(flag, "updates"));
+  EXPECT_GT(set_updates, 0);
+  EXPECT_LT(2 * set_updates, flag_updates);
+}
+
+TEST_F(LocalizeCommandTest, BadConfigurationIsAOneLineError) {
+  const std::string run =
+      "localize " + Log() + " --map " + Map() + " --global --out " + dir_.File("o") + " ";
+  ExpectOneLineError(run + "--set localization.no_such_key=1", "localization.no_such_key");
+  ExpectOneLineError(run + "--set localization.particles=many", "localization.particles");
+  ExpectOneLineError(run + "--set localization.particles", "KEY=VALUE");
+  ExpectOneLineError(run + "--set localization=1", "'localization' is a section");
+  ExpectOneLineError(run + "--set localization.particles=0", "particles");
+  ExpectOneLineError(run + "--config " + dir_.File("missing.yaml"), "missing.yaml");
+  WriteTextFile(dir_.File("typo.yaml"), "localization:\n  partcles: 5\n");
+  ExpectOneLineError(run + "--config " + dir_.File("typo.yaml"), "localization.partcles");
+  WriteTextFile(dir_.File("type.yaml"), "localization:\n  seed: soon\n");
+  ExpectOneLineError(run + "--config " + dir_.File("type.yaml"), "localization.seed");
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("o")));
+}
+
 TEST_F(LocalizeCommandTest, BadArgumentsAreOneLineErrors) {
   const std::string run = "localize " + Log() + " --out " + dir_.File("o") + " ";
   ExpectOneLineError(run + "--map " + Map(), "exactly one of --initial and --global");

@@ -183,7 +183,7 @@ TEST(MapCommandFrontendTest, BadFilterOptionsAreUsageErrors) {
   EXPECT_NE(err.find("unknown --measurement"), std::string::npos) << err;
   EXPECT_EQ(RunHslam(base + "--method frontend --particles 0", nullptr, &err), 2);
   EXPECT_EQ(RunHslam(base + "--method psm --motion imu-velocity", nullptr, &err), 2);
-  EXPECT_NE(err.find("needs --method frontend"), std::string::npos) << err;
+  EXPECT_NE(err.find("needs --method hybrid or frontend"), std::string::npos) << err;
   // The corridor log has no IMU messages.
   EXPECT_EQ(RunHslam(base + "--method frontend --motion imu-velocity", nullptr, &err), 2);
   EXPECT_NE(err.find("no IMU"), std::string::npos) << err;

@@ -1,0 +1,146 @@
+#ifndef HSLAM_BACKEND_BACK_END_H_
+#define HSLAM_BACKEND_BACK_END_H_
+
+#include <Eigen/Core>
+#include <deque>
+#include <string>
+#include <vector>
+
+#include "backend/keyframe.h"
+#include "backend/loop_closure.h"
+#include "backend/pose_graph_2d.h"
+#include "core/pose2.h"
+#include "core/sensor_data.h"
+#include "core/status.h"
+#include "frontend/polar_scan.h"
+#include "frontend/polar_scan_matcher.h"
+#include "frontend/psm_options.h"
+
+// The pose-graph back end of the hybrid pipeline (SPEC §2.8): keyframes with sequential
+// edges whose covariance PSM supplies, loop closures from LoopCloser, a Ceres pose graph
+// optimised when the loops ask for it, and the check that throws out loop edges the
+// optimised graph cannot explain.
+
+namespace hslam::backend {
+
+struct BackEndOptions {
+  // A keyframe is taken once the best particle moved this far since the last one.
+  double keyframe_distance_m = 0.5;
+  double keyframe_angle_rad = 0.3;
+  // Sequential edges: the front end's relative motion, with covariance
+  // sequential_covariance_scale · H⁻¹ of a PSM match between the two keyframe scans plus
+  // the floor sigmas squared; when PSM fails, floor + per-metre growth.
+  frontend::PsmOptions psm;
+  double sequential_covariance_scale = 10.0;
+  double sequential_floor_sigma_m = 0.01;
+  double sequential_floor_sigma_rad = 0.005;
+  double sequential_sigma_per_m = 0.05;
+  double sequential_sigma_rad_per_m = 0.02;
+  LoopClosureOptions loop;
+  // Geometric consistency: a verified closure enters the graph only once another one,
+  // found within consistency_window_m of path before it, agrees with it: both put the
+  // newer keyframe within consistency_m (+ consistency_per_m per metre of path between
+  // their keyframes) and consistency_rad of the same pose. A look-alike room fools one
+  // match; two matches to different submaps rarely agree by chance.
+  double consistency_window_m = 6.0;
+  double consistency_m = 0.1;
+  double consistency_per_m = 0.02;
+  double consistency_rad = 0.03;
+  PoseGraphOptions graph;
+  // A new loop edge whose chi-square at the current estimate exceeds this starts an
+  // optimisation at once; otherwise the graph is optimised every optimize_every_loops
+  // loop edges (and at the end).
+  double optimize_chi2 = 9.0;
+  int optimize_every_loops = 25;
+  // After an optimisation, loop edges whose chi-square still exceeds this are disabled as
+  // false closures (3 degrees of freedom: 16.3 is the 99.9 % quantile).
+  double reject_chi2 = 16.3;
+
+  bool IsValid(std::string* why) const;
+};
+
+struct BackEndStats {
+  int keyframes = 0;
+  int sequential_psm_failures = 0;  // sequential edges with the fallback covariance
+  LoopClosureStats search;
+  int loops_inconsistent = 0;  // verified closures no other closure agreed with
+  int loops_added = 0;         // verified closures added to the graph
+  int loops_rejected = 0;      // of those, disabled by the chi-square check
+  int optimizations = 0;
+  double optimization_time_s = 0.0;
+  double max_optimization_time_s = 0.0;
+};
+
+class BackEnd {
+ public:
+  // The options must be valid; invalid options abort.
+  explicit BackEnd(const BackEndOptions& options);
+  BackEnd(const BackEnd&) = delete;
+  BackEnd& operator=(const BackEnd&) = delete;
+
+  const BackEndOptions& options() const { return options_; }
+
+  // What AddKeyframe did.
+  struct Update {
+    int loops_added = 0;
+    bool optimized = false;
+  };
+
+  // Adds a keyframe: the first at `motion` (its pose), later ones at the previous
+  // keyframe's estimate times `motion` (the front end's motion since the previous
+  // keyframe), with a sequential edge; then searches loop closures and optimises when they
+  // ask for it. The scan must outlive the back end. Internal when Ceres fails.
+  Status AddKeyframe(const LaserScan& scan, int scan_index, const Pose2& motion,
+                     Update* update = nullptr);
+
+  // Optimises once more when loop edges were added since the last optimisation.
+  Status Finish();
+
+  // Adds a keyframe at `pose` with a given sequential edge from the previous keyframe
+  // (null for the first) instead of the one AddKeyframe computes, then searches loops as
+  // AddKeyframe does: hslam refine replays an earlier run's sequential edges this way.
+  // InvalidInput when the edge does not join the previous keyframe to this one.
+  Status AddKeyframeWithEdge(const LaserScan& scan, int scan_index, const Pose2& pose,
+                             const PoseGraphEdge* sequential, Update* update = nullptr);
+
+  const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+  // The current estimate of every keyframe (optimised after an optimisation).
+  const std::vector<Pose2>& poses() const { return poses_; }
+  const PoseGraph2D& graph() const { return graph_; }
+  const BackEndStats& stats() const { return stats_; }
+  // Path travelled since the last accepted loop closure (metres).
+  double travelled_since_closure_m() const;
+
+ private:
+  Status AddNode(const LaserScan& scan, int scan_index, const Pose2& pose,
+                 const PoseGraphEdge* sequential);
+  PoseGraphEdge SequentialEdge(const LaserScan& scan, const Pose2& motion);
+  Status SearchLoops(Update* update);
+  Status Optimize();
+  // A verified closure waiting for (or already with) a consistent partner.
+  struct Hypothesis {
+    LoopClosure closure;
+    double travelled_m = 0.0;  // path at the newer keyframe
+    bool added = false;
+  };
+  bool Consistent(const Hypothesis& a, const Hypothesis& b) const;
+  Status AddLoop(Hypothesis* hypothesis, bool* urgent);
+
+  const BackEndOptions options_;
+  PoseGraph2D graph_;
+  LoopCloser loop_closer_;
+  frontend::PolarScanMatcher psm_;
+  frontend::PolarScan previous_scan_;
+  frontend::PolarScan current_scan_;
+  std::vector<Keyframe> keyframes_;
+  std::vector<Pose2> poses_;
+  std::vector<int> loop_edges_;     // graph edge indices of the loop edges
+  std::vector<Hypothesis> recent_;  // closures within consistency_window_m of path
+  int pending_loops_ = 0;
+  double last_closure_travel_m_ = 0.0;
+  BackEndStats stats_;
+};
+
+}  // namespace hslam::backend
+
+#endif  // HSLAM_BACKEND_BACK_END_H_

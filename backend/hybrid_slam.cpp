@@ -1,0 +1,182 @@
+#include "backend/hybrid_slam.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/resource_usage.h"
+#include "frontend/fastslam_runner.h"
+
+namespace hslam::backend {
+
+bool ParseSequentialSource(const std::string& name, HybridSlamOptions::SequentialSource* out) {
+  if (name == "filter")
+    *out = HybridSlamOptions::SequentialSource::kFilter;
+  else if (name == "track")
+    *out = HybridSlamOptions::SequentialSource::kTrack;
+  else
+    return false;
+  return true;
+}
+
+const char* SequentialSourceName(HybridSlamOptions::SequentialSource source) {
+  return source == HybridSlamOptions::SequentialSource::kFilter ? "filter" : "track";
+}
+
+bool HybridSlamOptions::IsValid(std::string* why) const {
+  std::string inner;
+  const auto fail = [why](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  if (!filter.IsValid(&inner)) return fail("frontend: " + inner);
+  if (!laser_odometry.IsValid(&inner)) return fail("laser_odometry: " + inner);
+  if (!back_end.IsValid(&inner)) return fail("backend: " + inner);
+  if (!(feedback_min_shift_m >= 0.0 && feedback_min_shift_rad >= 0.0))
+    return fail("feedback shifts must be >= 0");
+  return true;
+}
+
+mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
+                                        const std::vector<Pose2>& poses,
+                                        const mapping::OccupancyGridOptions& options) {
+  mapping::OccupancyGrid grid(options);
+  for (std::size_t i = 0; i < keyframes.size(); ++i) grid.InsertScan(*keyframes[i].scan, poses[i]);
+  return grid;
+}
+
+Trajectory PlaceScans(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                      const std::vector<Pose2>& keyframe_motions,
+                      const std::vector<double>& scan_times,
+                      const std::vector<int>& keyframe_of_scan,
+                      const std::vector<Pose2>& relative_to_keyframe) {
+  Trajectory trajectory;
+  trajectory.reserve(scan_times.size());
+  const int count = static_cast<int>(keyframes.size());
+  for (std::size_t s = 0; s < scan_times.size(); ++s) {
+    const int a = std::max(0, keyframe_of_scan[s]);
+    const Pose2& rel = relative_to_keyframe[s];
+    Pose2 pose = poses[a] * rel;
+    if (a + 1 < count && keyframe_of_scan[s] >= 0) {
+      // Where keyframe b puts the scan: b's pose, back along the front end's motion a→b.
+      const Pose2 from_b = poses[a + 1] * keyframe_motions[a + 1].Inverse() * rel;
+      const double span = keyframes[a + 1].time_s - keyframes[a].time_s;
+      const double f =
+          span > 0.0 ? std::clamp((scan_times[s] - keyframes[a].time_s) / span, 0.0, 1.0) : 0.0;
+      pose = Interpolate(pose, from_b, f);
+    }
+    trajectory.push_back({scan_times[s], pose});
+  }
+  return trajectory;
+}
+
+namespace {
+
+// The hook's state: keyframe selection, feedback, and each scan's place relative to its
+// keyframe.
+class Pipeline {
+ public:
+  Pipeline(const HybridSlamOptions& options, HybridSlamRun* run) : options_(options), run_(run) {}
+
+  Status AfterScan(int scan_number, const LaserScan& scan, const frontend::FastSlamInput& input) {
+    frontend::FastSlam& filter = *run_->filter;
+    BackEnd& back_end = *run_->back_end;
+    const bool updated = filter.stats().updates != updates_seen_ || scan_number == 0;
+    if (updated) {
+      updates_seen_ = filter.stats().updates;
+      update_track_ = input.track;
+      update_pose_ = filter.BestPose();
+    }
+    // The front end's pose of this scan: its last update, moved along the motion track.
+    const Pose2 pose = update_pose_ * (update_track_.Inverse() * input.track);
+    const bool use_track =
+        options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack;
+    if (updated) {
+      const Pose2 motion = keyframe_pose_.Inverse() * pose;
+      const bool first = back_end.keyframes().empty();
+      if (first || motion.Norm() >= options_.back_end.keyframe_distance_m ||
+          std::abs(motion.yaw) >= options_.back_end.keyframe_angle_rad) {
+        const Pose2 measured = use_track ? keyframe_track_.Inverse() * input.track : motion;
+        BackEnd::Update update;
+        if (Status s = back_end.AddKeyframe(scan, scan_number, first ? pose : measured, &update);
+            !s.ok())
+          return s;
+        keyframe_motions_.push_back(first ? Pose2() : measured);
+        keyframe_pose_ = pose;
+        keyframe_track_ = input.track;
+        if (update.optimized && options_.feedback) Feedback(&filter, back_end);
+      }
+    }
+    scan_times_.push_back(scan.time_s);
+    keyframe_of_scan_.push_back(static_cast<int>(back_end.keyframes().size()) - 1);
+    // Recomputed: a feedback above moved the frame.
+    const Pose2 now = update_pose_ * (update_track_.Inverse() * input.track);
+    relative_.push_back(use_track ? keyframe_track_.Inverse() * input.track
+                                  : keyframe_pose_.Inverse() * now);
+    return Status::Ok();
+  }
+
+  Trajectory Place() const {
+    return PlaceScans(run_->back_end->keyframes(), run_->back_end->poses(), keyframe_motions_,
+                      scan_times_, keyframe_of_scan_, relative_);
+  }
+
+ private:
+  // Moves the filter into the graph's frame when the newest keyframe moved enough.
+  void Feedback(frontend::FastSlam* filter, const BackEnd& back_end) {
+    const Pose2 corrected = back_end.poses().back();
+    const Pose2 shift = keyframe_pose_.Inverse() * corrected;
+    if (shift.Norm() < options_.feedback_min_shift_m &&
+        std::abs(shift.yaw) < options_.feedback_min_shift_rad)
+      return;
+    const Stopwatch stopwatch;
+    const Pose2 T_new_old = corrected * keyframe_pose_.Inverse();
+    filter->Reanchor(
+        T_new_old, BuildKeyframeMap(back_end.keyframes(), back_end.poses(), options_.filter.grid));
+    update_pose_ = T_new_old * update_pose_;
+    keyframe_pose_ = corrected;
+    ++run_->reanchors;
+    run_->reanchor_time_s += stopwatch.ElapsedSeconds();
+  }
+
+  const HybridSlamOptions& options_;
+  HybridSlamRun* run_;
+  int updates_seen_ = 0;
+  Pose2 update_track_;
+  Pose2 update_pose_;
+  Pose2 keyframe_pose_;
+  Pose2 keyframe_track_;
+  std::vector<Pose2> keyframe_motions_;
+  std::vector<double> scan_times_;
+  std::vector<int> keyframe_of_scan_;
+  std::vector<Pose2> relative_;
+};
+
+}  // namespace
+
+Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
+                     const std::atomic<bool>* stop,
+                     const std::function<void(int done, int total)>* progress) {
+  if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(why);
+  run->filter = std::make_unique<frontend::FastSlam>(options.filter);
+  run->back_end = std::make_unique<BackEnd>(options.back_end);
+  run->trajectory.clear();
+  run->scan_ms.clear();
+  run->reanchors = 0;
+  run->reanchor_time_s = 0.0;
+  Pipeline pipeline(options, run);
+  const frontend::AfterScanHook hook = [&pipeline](int scan_number, const LaserScan& scan,
+                                                   const frontend::FastSlamInput& input) {
+    return pipeline.AfterScan(scan_number, scan, input);
+  };
+  if (Status s = frontend::RunFastSlam(log, options.laser_odometry, run->filter.get(),
+                                       &run->scan_ms, stop, progress, &hook);
+      !s.ok())
+    return s;
+  const Stopwatch finish;
+  if (Status s = run->back_end->Finish(); !s.ok()) return s;
+  run->trajectory = pipeline.Place();
+  if (!run->scan_ms.empty()) run->scan_ms.back() += finish.ElapsedMs();
+  return Status::Ok();
+}
+
+}  // namespace hslam::backend

@@ -1,0 +1,84 @@
+#ifndef HSLAM_BACKEND_HYBRID_SLAM_H_
+#define HSLAM_BACKEND_HYBRID_SLAM_H_
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "backend/back_end.h"
+#include "core/sensor_data.h"
+#include "core/status.h"
+#include "core/trajectory_io.h"
+#include "frontend/fastslam.h"
+#include "frontend/laser_odometry.h"
+#include "mapping/occupancy_grid.h"
+
+// The hybrid pipeline (SPEC §1, §2.8): the FastSLAM front end runs over the log; the best
+// particle's keyframes go to the back end, which closes loops and optimises; the corrected
+// frame is fed back to the filter; at the end every scan is placed relative to its
+// corrected keyframes and the grid is rebuilt from those poses.
+
+namespace hslam::backend {
+
+struct HybridSlamOptions {
+  frontend::FastSlamOptions filter;
+  frontend::LaserOdometryOptions laser_odometry;
+  BackEndOptions back_end;
+  // Where the sequential edges' measurements (and the scans' places between keyframes)
+  // come from: the best particle's motion, or the laser-odometry track the filter
+  // predicts with (locally smoother: no particle switches, no sampling jitter).
+  enum class SequentialSource { kFilter, kTrack };
+  SequentialSource sequential_source = SequentialSource::kTrack;
+  // After an optimisation that moved the newest keyframe at least this far, the filter is
+  // moved into the corrected frame and its map rebuilt from the corrected keyframes.
+  bool feedback = true;
+  double feedback_min_shift_m = 0.02;
+  double feedback_min_shift_rad = 0.01;
+
+  bool IsValid(std::string* why) const;
+};
+
+// "filter", "track" (false on anything else), and back.
+bool ParseSequentialSource(const std::string& name, HybridSlamOptions::SequentialSource* out);
+const char* SequentialSourceName(HybridSlamOptions::SequentialSource source);
+
+// Everything a run produced.
+struct HybridSlamRun {
+  std::unique_ptr<frontend::FastSlam> filter;
+  std::unique_ptr<BackEnd> back_end;
+  // One corrected pose per scan processed, at the scans' times.
+  Trajectory trajectory;
+  // Milliseconds per scan, front end and back end together.
+  std::vector<double> scan_ms;
+  // Times the filter was moved into the corrected frame.
+  int reanchors = 0;
+  double reanchor_time_s = 0.0;
+};
+
+// Runs the pipeline over every front-laser scan of `log` (see frontend::RunFastSlam for the
+// inputs each motion source needs; a log lacking them is InvalidInput). Stops early, with
+// the scans so far, when `stop` becomes true; `progress` as in RunFastSlam.
+Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
+                     const std::atomic<bool>* stop = nullptr,
+                     const std::function<void(int done, int total)>* progress = nullptr);
+
+// The pose of every scan from corrected keyframes: scan s after keyframe a (and before b)
+// is placed at G_a · rel_s blended, by time, with where keyframe b puts it, rel_s being the
+// front end's pose of s relative to keyframe a (relative_to_keyframe[s], with
+// keyframe_of_scan[s] = a; -1 before the first keyframe: placed relative to keyframe 0).
+Trajectory PlaceScans(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                      const std::vector<Pose2>& keyframe_motions,
+                      const std::vector<double>& scan_times,
+                      const std::vector<int>& keyframe_of_scan,
+                      const std::vector<Pose2>& relative_to_keyframe);
+
+// A grid of the keyframe scans at their poses (the filter's map after a correction).
+mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
+                                        const std::vector<Pose2>& poses,
+                                        const mapping::OccupancyGridOptions& options);
+
+}  // namespace hslam::backend
+
+#endif  // HSLAM_BACKEND_HYBRID_SLAM_H_

@@ -1,0 +1,200 @@
+#include "backend/loop_closure.h"
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace hslam::backend {
+namespace {
+
+mapping::OccupancyGridOptions SubmapGridOptions(const LoopClosureOptions& options) {
+  mapping::OccupancyGridOptions grid;
+  grid.resolution_m = options.submap_resolution_m;
+  grid.max_range_m = options.submap_max_range_m;
+  return grid;
+}
+
+}  // namespace
+
+bool LoopClosureOptions::IsValid(std::string* why) const {
+  const auto fail = [why](const std::string& reason) {
+    if (why != nullptr) *why = reason;
+    return false;
+  };
+  std::string inner;
+  if (!(min_travel_m > 0.0)) return fail("min_travel_m must be > 0");
+  if (!(search_radius_m > 0.0 && search_radius_per_m >= 0.0 &&
+        max_search_radius_m >= search_radius_m))
+    return fail("search radius: search_radius_m > 0, per_m >= 0, max >= search_radius_m");
+  if (!(wide_search_every >= 0)) return fail("wide_search_every must be >= 0");
+  if (!(max_candidates >= 0 && candidate_spacing_m >= 0.0))
+    return fail("max_candidates and candidate_spacing_m must be >= 0");
+  if (!(submap_travel_m > 0.0 && max_submap_keyframes >= 1))
+    return fail("submap_travel_m must be > 0 and max_submap_keyframes >= 1");
+  if (!(submap_resolution_m >= 0.01 && submap_resolution_m <= 1.0))
+    return fail("submap_resolution_m must be in [0.01, 1]");
+  if (!(submap_max_range_m > 0.0)) return fail("submap_max_range_m must be > 0");
+  if (!(cached_submaps >= 1)) return fail("cached_submaps must be >= 1");
+  if (!narrow_search.IsValid(&inner)) return fail("narrow_search: " + inner);
+  if (!wide_search.IsValid(&inner)) return fail("wide_search: " + inner);
+  if (!correlation_grid.IsValid(&inner)) return fail("correlation_grid: " + inner);
+  if (!refinement.IsValid(&inner)) return fail("refinement: " + inner);
+  if (!distance_map.IsValid(&inner)) return fail("distance_map: " + inner);
+  if (!(max_refinement_shift_m > 0.0)) return fail("max_refinement_shift_m must be > 0");
+  if (!(min_inlier_fraction >= 0.0 && min_inlier_fraction <= 1.0))
+    return fail("min_inlier_fraction must be in [0, 1]");
+  if (!(refinement_covariance_scale > 0.0 && floor_sigma_m > 0.0 && floor_sigma_rad > 0.0))
+    return fail("loop edge covariance: scale and floor sigmas must be > 0");
+  return true;
+}
+
+LoopCloser::LoopCloser(const LoopClosureOptions& options)
+    : options_(options),
+      narrow_matcher_(options.narrow_search),
+      wide_matcher_(options.wide_search),
+      refiner_(options.refinement),
+      distance_map_(options.distance_map) {
+  std::string why;
+  if (!options_.IsValid(&why)) {
+    std::fprintf(stderr, "LoopCloser: invalid options: %s\n", why.c_str());
+    std::abort();
+  }
+}
+
+double LoopCloser::SearchRadius(double travelled_since_closure_m) const {
+  return std::min(options_.max_search_radius_m,
+                  options_.search_radius_m +
+                      options_.search_radius_per_m * std::max(0.0, travelled_since_closure_m));
+}
+
+std::vector<int> LoopCloser::Candidates(const std::vector<Keyframe>& keyframes,
+                                        const std::vector<Pose2>& poses, int current,
+                                        double radius) const {
+  const Keyframe& now = keyframes[current];
+  const Eigen::Vector2d position = poses[current].translation();
+  std::vector<std::pair<double, int>> near;
+  for (int j = 0; j < current; ++j) {
+    if (now.travelled_m - keyframes[j].travelled_m < options_.min_travel_m) break;
+    const double distance = (poses[j].translation() - position).norm();
+    if (distance <= radius) near.emplace_back(distance, j);
+  }
+  std::sort(near.begin(), near.end());
+  std::vector<int> chosen;
+  for (const auto& [distance, j] : near) {
+    if (static_cast<int>(chosen.size()) >= options_.max_candidates) break;
+    const bool distinct = std::all_of(chosen.begin(), chosen.end(), [&](int c) {
+      return std::abs(keyframes[c].travelled_m - keyframes[j].travelled_m) >=
+             options_.candidate_spacing_m;
+    });
+    if (distinct) chosen.push_back(j);
+  }
+  return chosen;
+}
+
+const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyframes,
+                                               const std::vector<Pose2>& poses, int center,
+                                               bool wide) {
+  for (auto it = submaps_.begin(); it != submaps_.end(); ++it) {
+    if (it->center == center && (it->wide || !wide)) {
+      submaps_.splice(submaps_.begin(), submaps_, it);
+      return submaps_.front();
+    }
+  }
+  if (static_cast<int>(submaps_.size()) >= options_.cached_submaps) submaps_.pop_back();
+  submaps_.push_front(Submap{center, wide, mapping::OccupancyGrid(SubmapGridOptions(options_)),
+                             std::make_unique<CorrelationGrid>(options_.correlation_grid)});
+  Submap& submap = submaps_.front();
+  // The neighbours nearest in path first, within submap_travel_m, in the centre's frame.
+  const double centre_travel = keyframes[center].travelled_m;
+  std::vector<std::pair<double, int>> members;
+  const int count = static_cast<int>(keyframes.size());
+  for (int i = center; i >= 0; --i) {
+    const double gap = centre_travel - keyframes[i].travelled_m;
+    if (gap > options_.submap_travel_m) break;
+    members.emplace_back(gap, i);
+  }
+  for (int i = center + 1; i < count; ++i) {
+    const double gap = keyframes[i].travelled_m - centre_travel;
+    if (gap > options_.submap_travel_m) break;
+    members.emplace_back(gap, i);
+  }
+  std::sort(members.begin(), members.end());
+  if (static_cast<int>(members.size()) > options_.max_submap_keyframes)
+    members.resize(options_.max_submap_keyframes);
+  const Pose2 T_center_world = poses[center].Inverse();
+  for (const auto& member : members) {
+    const int i = member.second;
+    submap.grid.InsertScan(*keyframes[i].scan, T_center_world * poses[i]);
+  }
+  submap.correlation->Build(submap.grid, wide ? options_.wide_search : options_.narrow_search);
+  ++stats_.submaps_built;
+  return submap;
+}
+
+bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
+                        const Pose2& T_center_keyframe, bool wide, LoopClosure* closure) {
+  CorrelativeScanMatcher& matcher = wide ? wide_matcher_ : narrow_matcher_;
+  matcher.SelectPoints(*keyframe.scan, &points_);
+  const CorrelativeMatchResult coarse =
+      matcher.Match(*submap.correlation, points_, T_center_keyframe);
+  if (!coarse.matched()) return false;
+  ++stats_.matched;
+  refiner_.SelectPoints(*keyframe.scan, &refine_points_);
+  const frontend::ScanToMapResult fine =
+      RefineCorrelativeMatch(refiner_, submap.grid, refine_points_, coarse.pose, &distance_map_);
+  // Not converged within the iteration limit is common at corners and not a refusal:
+  // the shift and inlier checks below, and the graph's chi-square check, judge the pose.
+  stats_.not_converged += fine.converged ? 0 : 1;
+  if ((fine.pose.translation() - coarse.pose.translation()).norm() >
+      options_.max_refinement_shift_m) {
+    ++stats_.moved;
+    return false;
+  }
+  const frontend::ScanFit fit =
+      refiner_.Evaluate(refine_points_, distance_map_, fine.pose, frontend::LikelihoodModel{});
+  if (fit.inlier_share < options_.min_inlier_fraction) {
+    ++stats_.few_inliers;
+    return false;
+  }
+  const Eigen::Matrix3d information = fine.information;
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(information);
+  if (!lu.isInvertible()) return false;
+  Eigen::Matrix3d covariance = options_.refinement_covariance_scale * lu.inverse();
+  covariance = 0.5 * (covariance + covariance.transpose()).eval();
+  covariance.diagonal() += Eigen::Vector3d(options_.floor_sigma_m * options_.floor_sigma_m,
+                                           options_.floor_sigma_m * options_.floor_sigma_m,
+                                           options_.floor_sigma_rad * options_.floor_sigma_rad);
+  closure->edge.T_from_to = fine.pose;
+  closure->edge.information = covariance.inverse();
+  closure->edge.information =
+      0.5 * (closure->edge.information + closure->edge.information.transpose()).eval();
+  closure->edge.kind = PoseGraphEdge::kLoop;
+  closure->score = coarse.score;
+  closure->inlier_fraction = fit.inlier_share;
+  return closure->edge.information.allFinite();
+}
+
+std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes,
+                                          const std::vector<Pose2>& poses, int current,
+                                          double travelled_since_closure_m, bool force_wide) {
+  std::vector<LoopClosure> found;
+  const double radius =
+      force_wide ? options_.max_search_radius_m : SearchRadius(travelled_since_closure_m);
+  const bool wide = force_wide || radius > options_.narrow_search.linear_window_m;
+  for (const int j : Candidates(keyframes, poses, current, radius)) {
+    ++stats_.candidates;
+    const Submap& submap = SubmapAt(keyframes, poses, j, wide);
+    LoopClosure closure;
+    if (!Verify(submap, keyframes[current], poses[j].Inverse() * poses[current], wide, &closure))
+      continue;
+    closure.edge.from = keyframes[j].id;
+    closure.edge.to = keyframes[current].id;
+    ++stats_.found;
+    found.push_back(closure);
+  }
+  return found;
+}
+
+}  // namespace hslam::backend

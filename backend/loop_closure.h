@@ -1,0 +1,146 @@
+#ifndef HSLAM_BACKEND_LOOP_CLOSURE_H_
+#define HSLAM_BACKEND_LOOP_CLOSURE_H_
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "backend/correlative_scan_matcher.h"
+#include "backend/keyframe.h"
+#include "backend/types.h"
+#include "core/pose2.h"
+#include "frontend/scan_to_map_matcher.h"
+#include "mapping/local_distance_map.h"
+#include "mapping/occupancy_grid.h"
+
+// Loop-closure search of the back end (SPEC §2.8): the keyframes near a new keyframe's
+// estimate that the robot left a while ago are candidates; each is verified by matching the
+// new keyframe's scan against a submap of the candidate and its neighbours, first over a
+// wide window by branch and bound, then by Gauss-Newton on the submap's distance map.
+
+namespace hslam::backend {
+
+struct LoopClosureOptions {
+  // A keyframe is a candidate only when the robot travelled at least this far since it
+  // (metres of path): nearer ones are the sequential edges' business.
+  double min_travel_m = 6.0;
+  // Candidates lie within this distance of the new keyframe's estimate; the radius grows
+  // with the path travelled since the last accepted closure (drift accumulates), up to
+  // max_search_radius_m.
+  double search_radius_m = 1.5;
+  double search_radius_per_m = 0.05;
+  double max_search_radius_m = 6.0;
+  // Every this many keyframes the wide search also runs over every candidate within
+  // max_search_radius_m, whatever the drift since the last closure: that estimate says
+  // nothing about the drift relative to a region last seen long ago (0: never).
+  int wide_search_every = 4;
+  // At most this many candidates are verified per keyframe, nearest first, from submaps at
+  // least this far apart along the path (metres).
+  int max_candidates = 2;
+  double candidate_spacing_m = 4.0;
+  // A candidate's submap holds the keyframes within this path distance of it (metres) and
+  // at most max_submap_keyframes of them (nearest in path first).
+  double submap_travel_m = 3.0;
+  int max_submap_keyframes = 13;
+  // Cell size and insertion range of the submaps; submaps are cached (LRU) this many.
+  double submap_resolution_m = 0.05;
+  double submap_max_range_m = 15.0;
+  int cached_submaps = 8;
+  // Searches: the narrow one while the search radius is at most its linear window, the
+  // wide one (metres of drift, ±30°) beyond.
+  CorrelativeScanMatcherOptions narrow_search{1.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
+  CorrelativeScanMatcherOptions wide_search{5.0, M_PI / 6.0, 10.0, 400, 20, 7, 0.66};
+  CorrelationGridOptions correlation_grid;
+  // Fine step: Gauss-Newton on the submap's distance map from the lattice match. A
+  // refinement that moves farther than this from the lattice pose is refused.
+  frontend::ScanToMapMatcherOptions refinement{300,  10.0, 15,  1e-4, 1e-4, 0.05,
+                                               0.05, 0.05, 0.3, 0.3,  0.15, 0.05};
+  mapping::LocalDistanceMapOptions distance_map;
+  double max_refinement_shift_m = 0.15;
+  // At least this share of the refined scan's points must lie within the refinement's
+  // inlier distance of the submap's walls.
+  double min_inlier_fraction = 0.6;
+  // Covariance of a loop edge: refinement_covariance_scale · H⁻¹ of the refinement plus
+  // the floor sigmas squared (the Hessian of a few hundred beams is over-confident).
+  double refinement_covariance_scale = 10.0;
+  double floor_sigma_m = 0.03;
+  double floor_sigma_rad = 0.01;
+
+  bool IsValid(std::string* why) const;
+};
+
+// Counters of a LoopCloser, for report.json.
+struct LoopClosureStats {
+  std::int64_t candidates = 0;     // candidates verified
+  std::int64_t matched = 0;        // passed the branch-and-bound score
+  std::int64_t not_converged = 0;  // refinements stopped by the iteration limit (kept)
+  std::int64_t moved = 0;          // refused: the refinement moved too far
+  std::int64_t few_inliers = 0;    // refused: too few inliers after refinement
+  std::int64_t found = 0;          // passed the refinement too: returned as loop edges
+  std::int64_t submaps_built = 0;
+};
+
+// A verified loop closure: the edge (from the candidate to the new keyframe) and its score.
+struct LoopClosure {
+  PoseGraphEdge edge;
+  double score = 0.0;
+  double inlier_fraction = 0.0;
+};
+
+class LoopCloser {
+ public:
+  // The options must be valid; invalid options abort.
+  explicit LoopCloser(const LoopClosureOptions& options = {});
+  LoopCloser(const LoopCloser&) = delete;
+  LoopCloser& operator=(const LoopCloser&) = delete;
+
+  const LoopClosureOptions& options() const { return options_; }
+  const LoopClosureStats& stats() const { return stats_; }
+
+  // The search radius after `travelled_since_closure_m` metres without a closure.
+  double SearchRadius(double travelled_since_closure_m) const;
+
+  // Loop closures of keyframe `current` (the last of `keyframes`) with older keyframes,
+  // given every keyframe's current estimate (poses[i] of keyframes[i]) and the path
+  // travelled since the last accepted closure. Verified, not yet checked against the graph.
+  // With `wide`, the wide search runs over every candidate within max_search_radius_m.
+  std::vector<LoopClosure> Find(const std::vector<Keyframe>& keyframes,
+                                const std::vector<Pose2>& poses, int current,
+                                double travelled_since_closure_m, bool wide = false);
+
+  // Submaps are built in their centre keyframe's frame from relative poses; after an
+  // optimisation has moved the keyframes relative to each other they must be rebuilt.
+  void InvalidateSubmaps() { submaps_.clear(); }
+
+ private:
+  struct Submap {
+    int center = 0;
+    bool wide = false;
+    mapping::OccupancyGrid grid;
+    std::unique_ptr<CorrelationGrid> correlation;
+  };
+
+  std::vector<int> Candidates(const std::vector<Keyframe>& keyframes,
+                              const std::vector<Pose2>& poses, int current, double radius) const;
+  const Submap& SubmapAt(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                         int center, bool wide);
+  bool Verify(const Submap& submap, const Keyframe& keyframe, const Pose2& T_center_keyframe,
+              bool wide, LoopClosure* closure);
+
+  const LoopClosureOptions options_;
+  CorrelativeScanMatcher narrow_matcher_;
+  CorrelativeScanMatcher wide_matcher_;
+  frontend::ScanToMapMatcher refiner_;
+  mapping::LocalDistanceMap distance_map_;
+  std::list<Submap> submaps_;  // most recently used first
+  std::vector<Eigen::Vector2d> points_;
+  frontend::ScanPoints refine_points_;
+  LoopClosureStats stats_;
+};
+
+}  // namespace hslam::backend
+
+#endif  // HSLAM_BACKEND_LOOP_CLOSURE_H_

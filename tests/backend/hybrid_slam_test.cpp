@@ -1,0 +1,120 @@
+// The hybrid pipeline on the simulated office (+10 % left-wheel error): loops are closed,
+// the result stays near the truth, the same seed gives the same output, and scans between
+// keyframes follow their keyframes' corrections.
+#include "backend/hybrid_slam.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/builtin_worlds.h"
+#include "core/odometry_interpolation.h"
+#include "core/simulator.h"
+#include "evaluation/trajectory_metrics.h"
+
+namespace hslam::backend {
+namespace {
+
+const SimulationResult& Office() {
+  static const SimulationResult* const result = [] {
+    auto* sim = new SimulationResult;
+    BuiltinWorld world;
+    EXPECT_TRUE(MakeBuiltinWorld("office", &world).ok());
+    SimulatorOptions options;
+    options.seed = 1;
+    EXPECT_TRUE(Simulate(world, options, sim).ok());
+    return sim;
+  }();
+  return *result;
+}
+
+HybridSlamOptions Options() {
+  HybridSlamOptions options;
+  options.filter.particles.count = 30;
+  return options;
+}
+
+TEST(HybridSlamTest, ClosesLoopsAndStaysNearTheTruth) {
+  const SimulationResult& sim = Office();
+  HybridSlamRun run;
+  ASSERT_TRUE(RunHybridSlam(sim.log, Options(), &run).ok());
+  ASSERT_EQ(run.trajectory.size(), sim.groundtruth.size());
+  const BackEndStats& stats = run.back_end->stats();
+  EXPECT_GT(stats.keyframes, 100);
+  EXPECT_GT(stats.loops_added - stats.loops_rejected, 10);
+  EXPECT_GT(stats.optimizations, 0);
+  // Keyframes: a node each, a sequential edge between neighbours, plus the loop edges.
+  EXPECT_EQ(run.back_end->graph().num_nodes(), stats.keyframes);
+  EXPECT_EQ(run.back_end->graph().num_edges(), stats.keyframes - 1 + stats.loops_added);
+  const double ate = evaluation::ComputeAte(run.trajectory, sim.groundtruth).position_error_m.rmse;
+  const double odometry_ate =
+      evaluation::ComputeAte(OdometryAtScans(sim.log), sim.groundtruth).position_error_m.rmse;
+  std::printf("office hybrid: ATE %.4f m (odometry %.3f m), %d keyframes, %d loops\n", ate,
+              odometry_ate, stats.keyframes, stats.loops_added - stats.loops_rejected);
+  EXPECT_GT(odometry_ate, 2.0);
+  EXPECT_LT(ate, 0.15);
+}
+
+TEST(HybridSlamTest, SameSeedSameTrajectory) {
+  const SimulationResult& sim = Office();
+  HybridSlamRun a, b;
+  ASSERT_TRUE(RunHybridSlam(sim.log, Options(), &a).ok());
+  ASSERT_TRUE(RunHybridSlam(sim.log, Options(), &b).ok());
+  ASSERT_EQ(a.trajectory.size(), b.trajectory.size());
+  for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
+    ASSERT_EQ(a.trajectory[i].pose.x, b.trajectory[i].pose.x) << i;
+    ASSERT_EQ(a.trajectory[i].pose.y, b.trajectory[i].pose.y) << i;
+    ASSERT_EQ(a.trajectory[i].pose.yaw, b.trajectory[i].pose.yaw) << i;
+  }
+}
+
+TEST(HybridSlamTest, RefusesALogWithoutWhatTheMotionNeeds) {
+  SensorLog log = Office().log;
+  log.odometry.clear();
+  log.BuildEventStream();
+  HybridSlamRun run;
+  EXPECT_EQ(RunHybridSlam(log, Options(), &run).code(), Status::Code::kInvalidInput);
+}
+
+TEST(PlaceScansTest, ScansFollowTheCorrectionsOfTheirKeyframes) {
+  LaserScan scan;
+  std::vector<Keyframe> keyframes(2);
+  keyframes[0] = {0, 0, 0.0, &scan, 0.0};
+  keyframes[1] = {1, 2, 2.0, &scan, 1.0};
+  // The front end: keyframe 1 one metre ahead of keyframe 0; the graph moved keyframe 1
+  // up by 0.2 m.
+  const std::vector<Pose2> motions = {Pose2(), Pose2(1.0, 0.0, 0.0)};
+  const std::vector<Pose2> poses = {Pose2(), Pose2(1.0, 0.2, 0.0)};
+  const std::vector<double> times = {0.0, 1.0, 2.0, 3.0};
+  const std::vector<int> keyframe_of_scan = {0, 0, 1, 1};
+  const std::vector<Pose2> relative = {Pose2(), Pose2(0.5, 0.0, 0.0), Pose2(),
+                                       Pose2(0.5, 0.0, 0.0)};
+  const Trajectory placed =
+      PlaceScans(keyframes, poses, motions, times, keyframe_of_scan, relative);
+  ASSERT_EQ(placed.size(), 4u);
+  EXPECT_NEAR(placed[0].pose.y, 0.0, 1e-12);
+  // Halfway between the keyframes in time: half of keyframe 1's correction.
+  EXPECT_NEAR(placed[1].pose.x, 0.5, 1e-12);
+  EXPECT_NEAR(placed[1].pose.y, 0.1, 1e-12);
+  EXPECT_NEAR(placed[2].pose.y, 0.2, 1e-12);
+  // After the last keyframe: rigidly with it.
+  EXPECT_NEAR(placed[3].pose.x, 1.5, 1e-12);
+  EXPECT_NEAR(placed[3].pose.y, 0.2, 1e-12);
+  EXPECT_DOUBLE_EQ(placed[3].time_s, 3.0);
+}
+
+TEST(HybridSlamOptionsTest, InvalidOptionsNameTheSection) {
+  HybridSlamOptions options;
+  std::string why;
+  EXPECT_TRUE(options.IsValid(&why)) << why;
+  options.back_end.keyframe_distance_m = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("backend"), std::string::npos) << why;
+  options = HybridSlamOptions();
+  options.back_end.loop.min_inlier_fraction = 1.5;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("min_inlier_fraction"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace hslam::backend

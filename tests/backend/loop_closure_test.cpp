@@ -1,0 +1,102 @@
+// Loop-closure verification on the simulated office: keyframes at the true poses of one
+// drive, the newest one's estimate pushed off by drift; LoopCloser must find the old
+// keyframes of the same place and measure the true relative pose through the drift.
+#include "backend/loop_closure.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+
+#include "tests/backend/office_keyframes.h"
+
+namespace hslam::backend {
+namespace {
+
+constexpr double kDegree = M_PI / 180.0;
+
+TEST(LoopCloserTest, MeasuresTheTrueRelativePoseThroughMetresOfDrift) {
+  std::vector<Keyframe> all;
+  std::vector<Pose2> truth;
+  OfficeKeyframes(&all, &truth);
+  ASSERT_GT(all.size(), 100u);
+  LoopCloser closer;
+  int keyframes_with_closures = 0, closures = 0, correct = 0, tried = 0;
+  // Every 10th keyframe that returns to a place seen more than 20 m of path before.
+  for (std::size_t k = 40; k < all.size(); k += 10) {
+    bool revisit = false;
+    for (std::size_t j = 0; j < k; ++j)
+      revisit = revisit || (all[k].travelled_m - all[j].travelled_m > 20.0 &&
+                            (truth[j].translation() - truth[k].translation()).norm() < 1.0);
+    if (!revisit) continue;
+    ++tried;
+    const std::vector<Keyframe> keyframes(all.begin(), all.begin() + k + 1);
+    std::vector<Pose2> estimate(truth.begin(), truth.begin() + k + 1);
+    // Drift: the newest keyframe's estimate 1.2 m and 6 degrees off.
+    estimate.back() = estimate.back() * Pose2(0.9, -0.8, 6.0 * kDegree);
+    const std::vector<LoopClosure> found = closer.Find(keyframes, estimate, static_cast<int>(k),
+                                                       /*travelled_since_closure_m=*/100.0);
+    keyframes_with_closures += found.empty() ? 0 : 1;
+    for (const LoopClosure& closure : found) {
+      ++closures;
+      EXPECT_EQ(closure.edge.to, static_cast<int>(k));
+      EXPECT_EQ(closure.edge.kind, PoseGraphEdge::kLoop);
+      const Pose2 expected = truth[closure.edge.from].Inverse() * truth[k];
+      const Pose2 error = expected.Inverse() * closure.edge.T_from_to;
+      const bool right = error.Norm() < 0.05 && std::abs(error.yaw) < 0.5 * kDegree;
+      correct += right ? 1 : 0;
+      EXPECT_TRUE(right || error.Norm() > 0.5)
+          << "keyframe " << k << " to " << closure.edge.from << ": off by " << error.Norm()
+          << " m, " << error.yaw << " rad: neither right nor a distinct look-alike";
+      EXPECT_TRUE(closure.edge.information.allFinite());
+      EXPECT_GT(closure.edge.information.determinant(), 0.0);
+    }
+  }
+  ASSERT_GT(tried, 5);
+  // Most closures are right to 5 cm and 0.5 degrees; the others are look-alikes (the
+  // twin rooms, the corridor) metres away, which the back end's consistency check must
+  // catch (BackEndTest).
+  std::printf("%d revisits tried, %d with closures, %d closures, %d right\n", tried,
+              keyframes_with_closures, closures, correct);
+  EXPECT_GE(correct, 4);
+  EXPECT_GE(2 * correct, closures);
+  EXPECT_GE(2 * keyframes_with_closures, tried);
+  EXPECT_EQ(closer.stats().found, closures);
+  EXPECT_GE(closer.stats().candidates, closer.stats().matched);
+}
+
+TEST(LoopCloserTest, FindsNothingWithoutAnOldKeyframeNearby) {
+  std::vector<Keyframe> all;
+  std::vector<Pose2> truth;
+  OfficeKeyframes(&all, &truth);
+  LoopCloser closer;
+  // The first keyframes: every earlier one is too recent to be a loop.
+  const std::vector<Keyframe> keyframes(all.begin(), all.begin() + 8);
+  const std::vector<Pose2> poses(truth.begin(), truth.begin() + 8);
+  EXPECT_TRUE(closer.Find(keyframes, poses, 7, 100.0).empty());
+  EXPECT_EQ(closer.stats().candidates, 0);
+}
+
+TEST(LoopCloserTest, SearchRadiusGrowsWithTravelUpToItsLimit) {
+  LoopCloser closer;
+  const LoopClosureOptions& o = closer.options();
+  EXPECT_DOUBLE_EQ(closer.SearchRadius(0.0), o.search_radius_m);
+  EXPECT_GT(closer.SearchRadius(10.0), closer.SearchRadius(0.0));
+  EXPECT_DOUBLE_EQ(closer.SearchRadius(1e6), o.max_search_radius_m);
+}
+
+TEST(LoopClosureOptionsTest, InvalidOptionsNameTheField) {
+  LoopClosureOptions options;
+  std::string why;
+  EXPECT_TRUE(options.IsValid(&why)) << why;
+  options.max_search_radius_m = 0.5;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("radius"), std::string::npos) << why;
+  options = LoopClosureOptions();
+  options.wide_search.min_score = 2.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("wide_search"), std::string::npos) << why;
+}
+
+}  // namespace
+}  // namespace hslam::backend
