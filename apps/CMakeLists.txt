@@ -4,6 +4,8 @@ add_library(hslam_apps
   info_command.cpp
   simulate_command.cpp
   map_command.cpp
+  back_end_outputs.cpp
+  refine_command.cpp
   run_outputs.cpp
   interrupt.cpp
   html_report.cpp

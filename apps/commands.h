@@ -17,6 +17,7 @@ int RunEvaluateCommand(int argc, char** argv);
 int RunCompareCommand(int argc, char** argv);
 int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
+int RunRefineCommand(int argc, char** argv);
 
 // Reads a CARMEN log for a command that maps or localizes: warns (unless quiet) about
 // skipped lines and reordered time stamps; fails when it has no front-laser scan.

@@ -53,8 +53,9 @@ constexpr const char* kSummary =
     "METHOD:MOTION, e.g. odometry,psm,psm:laser), up to --jobs at a time, scores each\n"
     "trajectory with the relation metric (--relations) or ATE/RPE (--groundtruth), and writes\n"
     "DIR/table.md, DIR/table.json, DIR/trajectories.png (all trajectories over the best run's\n"
-    "map), DIR/errors.png (error over time), DIR/report.html (all of it in one self-contained\n"
-    "page) and each run's outputs in DIR/runs/NAME/.";
+    "map: hybrid, then frontend, then psm), DIR/errors.png (error over time), DIR/report.html\n"
+    "(all of it in one self-contained page) and each run's outputs in DIR/runs/NAME/.\n"
+    "--config FILE and every --set KEY=VALUE are passed on to each run's hslam map.";
 
 // One entry of --methods: `psm:laser` runs `hslam map --method psm --motion laser`.
 struct MethodSpec {
@@ -72,7 +73,7 @@ struct RunResult {
   Trajectory trajectory;
   std::string motion;  // from report.json (the default resolved)
   double wall_time_s = kNaN, ms_mean = kNaN, ms_median = kNaN, ms_max = kNaN, peak_mib = kNaN;
-  int scans_processed = 0, loop_closures_accepted = 0, loop_closures_rejected = 0;
+  int scans_processed = 0, keyframes = 0, loop_closures_accepted = 0, loop_closures_rejected = 0;
   evaluation::RelationMetricResult relations;
   evaluation::AteResult ate;
   evaluation::RpeResult rpe;
@@ -126,11 +127,14 @@ Status ParseMethods(const std::string& list, const std::string& out,
   return Status::Ok();
 }
 
-// Starts `hslam map LOG --out RUN --method M [--motion X] --quiet` (this binary), its
-// stderr on `stderr_fd`. Returns the pid, or -1 with the reason in *why.
-pid_t StartMap(const MethodSpec& spec, const std::string& log, int stderr_fd, std::string* why) {
+// Starts `hslam map LOG --out RUN --method M [--motion X] SETTINGS --quiet` (this binary),
+// its stderr on `stderr_fd`; `settings` are the --config and --set arguments every run
+// gets. Returns the pid, or -1 with the reason in *why.
+pid_t StartMap(const MethodSpec& spec, const std::string& log,
+               const std::vector<std::string>& settings, int stderr_fd, std::string* why) {
   std::vector<std::string> args = {"hslam", "map", log, "--out", spec.dir, "--method", spec.method};
   if (!spec.motion.empty()) args.insert(args.end(), {"--motion", spec.motion});
+  args.insert(args.end(), settings.begin(), settings.end());
   args.push_back("--quiet");
   std::vector<char*> argv;
   for (std::string& arg : args) argv.push_back(arg.data());
@@ -167,13 +171,14 @@ std::string FirstLine(const std::string& path) {
 
 // Offers the method to the map command with a log that cannot exist: accepted methods get
 // as far as opening the log, refused ones fail before with the map command's reason. Its
-// stderr comes through a pipe, so nothing is written anywhere.
-Status ProbeMethod(const MethodSpec& spec) {
+// stderr comes through a pipe, so nothing is written anywhere. The settings are checked
+// the same way: the map command reads them before the log.
+Status ProbeMethod(const MethodSpec& spec, const std::vector<std::string>& settings) {
   int pipe_fds[2];
   if (pipe2(pipe_fds, O_CLOEXEC) != 0)
     return Status::Internal(std::string(kPrefix) + "pipe: " + std::strerror(errno));
   std::string why;
-  const pid_t pid = StartMap(spec, kProbeLog, pipe_fds[1], &why);
+  const pid_t pid = StartMap(spec, kProbeLog, settings, pipe_fds[1], &why);
   close(pipe_fds[1]);
   std::string text;
   char buffer[4096];
@@ -196,7 +201,8 @@ Status ProbeMethod(const MethodSpec& spec) {
 }
 
 // Runs every method, at most `jobs` at once; fills error and process_wall_s.
-void RunAll(const std::string& log, int jobs, bool quiet, std::vector<RunResult>* runs) {
+void RunAll(const std::string& log, const std::vector<std::string>& settings, int jobs, bool quiet,
+            std::vector<RunResult>* runs) {
   std::vector<std::pair<pid_t, std::size_t>> running;
   std::vector<Stopwatch> clocks(runs->size());
   std::size_t next = 0, done = 0;
@@ -217,7 +223,7 @@ void RunAll(const std::string& log, int jobs, bool quiet, std::vector<RunResult>
         if (fd < 0) {
           run.error = stderr_path + ": " + std::strerror(errno);
         } else {
-          pid = StartMap(run.spec, log, fd, &run.error);
+          pid = StartMap(run.spec, log, settings, fd, &run.error);
           close(fd);
         }
       }
@@ -281,6 +287,7 @@ void ReadRunOutputs(RunResult* run) {
     run->ms_max = Number(report["ms_per_scan"]["max"]);
     run->peak_mib = Number(report["peak_memory_mib"]);
     run->scans_processed = Count(report["scans_processed"]);
+    run->keyframes = Count(report["keyframes"]);
     run->loop_closures_accepted = Count(report["loop_closures"]["accepted"]);
     run->loop_closures_rejected = Count(report["loop_closures"]["rejected"]);
   } catch (const YAML::Exception& e) {
@@ -303,8 +310,8 @@ bool BetterReference(const RunResult& a, const RunResult& b) {
 
 // The table as JSON; the metric objects have the layout of `hslam evaluate --json`.
 std::string TableJson(const std::string& log, const std::string& reference_key,
-                      const std::string& reference, const std::vector<RunResult>& runs,
-                      const std::string& map_from, int jobs) {
+                      const std::string& reference, const std::vector<std::string>& settings,
+                      const std::vector<RunResult>& runs, const std::string& map_from, int jobs) {
   const bool relations = reference_key == "relations";
   const evaluation::RelationMetricOptions relation_options;
   const evaluation::TrajectoryMetricOptions trajectory_options;
@@ -313,6 +320,9 @@ std::string TableJson(const std::string& log, const std::string& reference_key,
   json.Key("log").Value(log);
   json.Key(reference_key).Value(reference);
   json.Key("jobs").Value(jobs);
+  json.Key("map_arguments").BeginArray();
+  for (const std::string& argument : settings) json.Value(argument);
+  json.EndArray();
   json.Key("map_from").Value(map_from);
   json.Key("runs").BeginArray();
   for (const RunResult& run : runs) {
@@ -329,6 +339,7 @@ std::string TableJson(const std::string& log, const std::string& reference_key,
     json.Key("median").Value(run.ms_median).Key("max").Value(run.ms_max).EndObject();
     json.Key("peak_memory_mib").Value(run.peak_mib);
     json.Key("scans_processed").Value(run.scans_processed);
+    json.Key("keyframes").Value(run.keyframes);
     json.Key("loop_closures").BeginObject().Key("accepted").Value(run.loop_closures_accepted);
     json.Key("rejected").Value(run.loop_closures_rejected).EndObject();
     if (run.error.empty() && relations) {
@@ -365,16 +376,27 @@ std::string MeanStdCell(const evaluation::MeanStd& value) {
   return Short(value.mean) + " ± " + Short(value.std);
 }
 
+// Whether the run's report counts keyframes or loop closures (hybrid, refine).
+bool HasBackEnd(const RunResult& run) {
+  return run.keyframes + run.loop_closures_accepted + run.loop_closures_rejected > 0;
+}
+
 std::string TableMarkdown(const std::string& log, const std::string& reference_key,
-                          const std::string& reference, const std::vector<RunResult>& runs,
-                          const std::string& map_from, int jobs) {
+                          const std::string& reference, const std::vector<std::string>& settings,
+                          const std::vector<RunResult>& runs, const std::string& map_from,
+                          int jobs) {
   const bool relations = reference_key == "relations";
-  const bool loops = std::any_of(runs.begin(), runs.end(), [](const RunResult& run) {
-    return run.loop_closures_accepted + run.loop_closures_rejected > 0;
-  });
+  // The back end's columns, when a run has one.
+  const bool back_end_columns = std::any_of(runs.begin(), runs.end(), HasBackEnd);
   std::string md = "# hslam compare\n\nLog `" + log + "`, " + reference_key + " `" + reference +
                    "`. " + std::to_string(jobs) +
-                   " run(s) at a time: with more than one, times include contention.\n\n";
+                   " run(s) at a time: with more than one, times include contention.";
+  if (!settings.empty()) {
+    std::string joined;
+    for (const std::string& argument : settings) joined += (joined.empty() ? "" : " ") + argument;
+    md += " Every run: `" + joined + "`.";
+  }
+  md += "\n\n";
   std::vector<std::string> header = {"method", "motion"};
   if (relations) {
     header.insert(header.end(), {"all: trans m", "all: rot deg", "local ≤ 5 s: trans m",
@@ -384,7 +406,7 @@ std::string TableMarkdown(const std::string& log, const std::string& reference_k
                                  "RPE 1 m: trans rmse m", "RPE: rot rmse deg"});
   }
   header.insert(header.end(), {"wall s", "ms/scan", "peak MiB"});
-  if (loops) header.push_back("loop closures acc/rej");
+  if (back_end_columns) header.insert(header.end(), {"keyframes", "loop closures acc/rej"});
   std::string rule;
   for (const std::string& column : header) {
     md += "| " + column + " ";
@@ -416,9 +438,12 @@ std::string TableMarkdown(const std::string& log, const std::string& reference_k
       cells.push_back(Format("%.2f", run.wall_time_s));
       cells.push_back(Format("%.3f", run.ms_mean));
       cells.push_back(Format("%.0f", run.peak_mib));
-      if (loops)
+      if (back_end_columns && !HasBackEnd(run)) cells.insert(cells.end(), {"—", "—"});
+      if (back_end_columns && HasBackEnd(run)) {
+        cells.push_back(std::to_string(run.keyframes));
         cells.push_back(std::to_string(run.loop_closures_accepted) + " / " +
                         std::to_string(run.loop_closures_rejected));
+      }
     }
     for (const std::string& cell : cells) md += "| " + cell + " ";
     md += "|\n";
@@ -530,6 +555,9 @@ int RunCompareCommand(int argc, char** argv) {
                    std::nullopt, /*required=*/true);
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddOption("--jobs", "N", "runs at a time (default: cores, at most one per method)");
+  parser.AddOption("--config", "FILE", "configuration file passed to every run's hslam map");
+  parser.AddRepeatedOption("--set", "KEY=VALUE",
+                           "configuration override passed to every run's hslam map (repeatable)");
   parser.AddFlag("--quiet", "print nothing but errors");
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
@@ -558,13 +586,17 @@ int RunCompareCommand(int argc, char** argv) {
     if (jobs < 1) return ExitCodeFor(Status::InvalidInput(std::string(kPrefix) + "--jobs < 1"));
   }
   jobs = std::min(jobs, static_cast<int>(specs.size()));
+  std::vector<std::string> settings;
+  if (parser.Has("--config")) settings = {"--config", parser.Get("--config")};
+  for (const std::string& assignment : parser.GetAll("--set"))
+    settings.insert(settings.end(), {"--set", assignment});
 
   for (const MethodSpec& spec : specs)
-    if (Status s = ProbeMethod(spec); !s.ok()) return ExitCodeFor(s);
+    if (Status s = ProbeMethod(spec, settings); !s.ok()) return ExitCodeFor(s);
 
   std::vector<RunResult> runs(specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) runs[i].spec = specs[i];
-  RunAll(log, jobs, quiet, &runs);
+  RunAll(log, settings, jobs, quiet, &runs);
   std::string unmatched;
   for (RunResult& run : runs) {
     if (run.error.empty()) ReadRunOutputs(&run);
@@ -588,12 +620,12 @@ int RunCompareCommand(int argc, char** argv) {
   const std::string reference_key = use_relations ? "relations" : "groundtruth";
 
   const std::string markdown =
-      TableMarkdown(log, reference_key, reference_path, runs, map_from, jobs);
+      TableMarkdown(log, reference_key, reference_path, settings, runs, map_from, jobs);
   Status status = EnsureDirectory(out);
   if (status.ok()) status = WriteFileAtomically(out + "/table.md", markdown);
   if (status.ok())
-    status = WriteFileAtomically(
-        out + "/table.json", TableJson(log, reference_key, reference_path, runs, map_from, jobs));
+    status = WriteFileAtomically(out + "/table.json", TableJson(log, reference_key, reference_path,
+                                                                settings, runs, map_from, jobs));
   if (status.ok())
     status =
         WritePlots(out, log, use_relations ? nullptr : &groundtruth, relations, runs, reference);

@@ -333,6 +333,10 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number("consistency_per_m", &o->consistency_per_m,
          "... plus this per metre of path between their keyframes ...");
   Number("consistency_rad", &o->consistency_rad, "... and this (radians) of the same pose.");
+  Number("lone_min_score", &o->lone_min_score,
+         "An unconfirmed closure is still added if it scores at least this ...");
+  Number("lone_max_chi2", &o->lone_max_chi2,
+         "... and fits the chain of sequential edges between its keyframes (chi-square, 3 dof).");
   Number("optimize_chi2", &o->optimize_chi2,
          "A new loop edge with a chi-square above this at the estimate optimises at once ...");
   Integer("optimize_every_loops", &o->optimize_every_loops,
@@ -347,6 +351,8 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number("feedback_min_shift_m", &hybrid->feedback_min_shift_m,
          "... when the newest keyframe moved at least this far (metres) ...");
   Number("feedback_min_shift_rad", &hybrid->feedback_min_shift_rad, "... or turned this much.");
+  Number("feedback_map_radius_m", &hybrid->feedback_map_radius_m,
+         "The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all).");
   Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
   backend::LoopClosureOptions* l = &o->loop;
   Number("min_travel_m", &l->min_travel_m,
@@ -506,6 +512,8 @@ void Schema::AddFrontend(frontend::FastSlamOptions* o) {
   Begin("distance_map", "The distance map the refinement matches against.");
   AddDistanceMap(&o->distance_map);
   End();
+  Integer("threads", &o->threads,
+          "Threads of the per-particle loop (weighted maps); results do not depend on it.");
   Number("map_gain", &o->map_gain,
          "Eq. 2's K_m: the log-odds of one scan's insertion are scaled by K_m * w_p.");
   Number("insertion_merge_m", &o->insertion_merge_m,

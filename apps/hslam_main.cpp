@@ -17,6 +17,8 @@ constexpr const char* kUsage =
     "  simulate --world W --out DIR\n"
     "                           simulate a robot run in a built-in or image world\n"
     "  map LOG --out DIR        build a trajectory and an occupancy grid map from a log\n"
+    "  refine RUN_DIR --log LOG --out DIR\n"
+    "                           the back end alone over an earlier hybrid run\n"
     "  evaluate --trajectory T (--relations R | --groundtruth G)\n"
     "                           score a trajectory (relation metric, ATE, RPE)\n"
     "  compare LOG (--relations R | --groundtruth G) --methods LIST --out DIR\n"
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
     if (command == "info") return RunInfoCommand(argc, argv);
     if (command == "simulate") return RunSimulateCommand(argc, argv);
     if (command == "map") return RunMapCommand(argc, argv);
+    if (command == "refine") return RunRefineCommand(argc, argv);
     if (command == "evaluate") return RunEvaluateCommand(argc, argv);
     if (command == "compare") return RunCompareCommand(argc, argv);
     if (command == "localize") return RunLocalizeCommand(argc, argv);

@@ -134,8 +134,9 @@ Status FormatHtmlReport(const HtmlReport& report, std::string* html) {
     if (!file) return Status::InvalidInput(image.png_path + ": cannot read image for the report");
     const std::string bytes((std::istreambuf_iterator<char>(file)),
                             std::istreambuf_iterator<char>());
-    out += "<figure><img alt=\"" + Escape(image.caption) + "\" src=\"data:image/png;base64," +
-           Base64(bytes) + "\"><figcaption>" + Escape(image.caption) + "</figcaption></figure>\n";
+    out += "<figure><img src=\"data:image/png;base64," + Base64(bytes) + "\" alt=\"" +
+           Escape(image.caption) + "\"><figcaption>" + Escape(image.caption) +
+           "</figcaption></figure>\n";
   }
   out += "</body></html>\n";
   *html = std::move(out);

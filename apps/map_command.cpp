@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "apps/back_end_outputs.h"
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/interrupt.h"
@@ -12,7 +13,6 @@
 #include "apps/run_outputs.h"
 #include "backend/hybrid_slam.h"
 #include "core/carmen_reader.h"
-#include "core/g2o_io.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
 #include "core/trajectory_io.h"
@@ -27,7 +27,8 @@ namespace {
 constexpr const char* kSummary =
     "Builds a trajectory (one pose per laser scan) and an occupancy grid map from a CARMEN\n"
     "log. Writes DIR/trajectory.tum, DIR/map.pgm + DIR/map.yaml (map_server), DIR/map.png\n"
-    "(the trajectory on the map) and DIR/report.json.\n"
+    "(the trajectory on the map), DIR/report.json and DIR/report.html (one page: the map\n"
+    "and the run's numbers).\n"
     "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
     "seeded by wheel odometry, or by a constant-velocity guess with --motion laser),\n"
     "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map),\n"
@@ -65,6 +66,8 @@ Status AssembleMapConfig(const ArgumentParser& parser, HslamConfig* config) {
     return unknown("--measurement", "energy, likelihood-field");
   if (parser.Has("--particles"))
     if (Status s = parser.GetInt("--particles", &filter.particles.count); !s.ok()) return s;
+  if (parser.Has("--threads"))
+    if (Status s = parser.GetInt("--threads", &filter.threads); !s.ok()) return s;
   if (parser.Has("--resolution"))
     if (Status s = parser.GetDouble("--resolution", &config->grid.resolution_m); !s.ok()) return s;
   if (parser.Has("--seed")) {
@@ -99,17 +102,6 @@ std::string MethodSettings(const std::string& method, const HslamConfig& config)
   return line;
 }
 
-// DIR/graph.g2o (the optimised graph, rejected loop edges left out) and DIR/keyframes.tum
-// (each keyframe's scan time and corrected pose, in node-id order).
-Status WriteBackEndOutputs(const std::string& dir, const backend::BackEnd& back_end) {
-  if (Status s = WriteG2o(dir + "/graph.g2o", backend::PoseGraphToG2o(back_end.graph())); !s.ok())
-    return s;
-  Trajectory keyframes;
-  for (std::size_t i = 0; i < back_end.keyframes().size(); ++i)
-    keyframes.push_back({back_end.keyframes()[i].time_s, back_end.poses()[i]});
-  return WriteTumTrajectory(dir + "/keyframes.tum", keyframes);
-}
-
 }  // namespace
 
 int RunMapCommand(int argc, char** argv) {
@@ -129,6 +121,8 @@ int RunMapCommand(int argc, char** argv) {
   parser.AddOption("--measurement", "MODEL",
                    "energy (Eq. 2) or likelihood-field particle weights (hybrid, frontend)",
                    "energy");
+  parser.AddOption("--threads", "N",
+                   "threads of the filter's particle loop (the output does not depend on it)", "2");
   parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
   parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
   parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
@@ -287,6 +281,7 @@ int RunMapCommand(int argc, char** argv) {
           static_cast<double>(stats.search.moved + stats.search.few_inliers));
     count("loops_verified", static_cast<double>(stats.search.found));
     count("loops_inconsistent", stats.loops_inconsistent);
+    count("loops_lone", stats.loops_lone);
     count("loops_added", stats.loops_added);
     count("loops_rejected_chi2", stats.loops_rejected);
     count("optimizations", stats.optimizations);
@@ -316,8 +311,9 @@ int RunMapCommand(int argc, char** argv) {
       counters.pop_back();
       std::printf("%s\n", counters.c_str());
     }
-    std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json%s}\n",
-                out.c_str(), hybrid.back_end != nullptr ? ", graph.g2o, keyframes.tum" : "");
+    std::printf(
+        "wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json, report.html%s}\n",
+        out.c_str(), hybrid.back_end != nullptr ? ", graph.g2o, keyframes.tum" : "");
   }
   return 0;
 }

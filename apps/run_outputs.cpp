@@ -1,8 +1,11 @@
 #include "apps/run_outputs.h"
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <numeric>
 
+#include "apps/html_report.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
 #include "mapping/map_image.h"
@@ -11,7 +14,8 @@
 namespace hslam::apps {
 namespace {
 
-std::string FormatReport(const RunReport& report, const mapping::MapImage& map) {
+std::string FormatReport(const RunReport& report, const mapping::MapImage& map,
+                         double peak_memory_mib) {
   JsonWriter json;
   json.BeginObject();
   json.Key("hslam_version").Value("0.1.0");
@@ -41,7 +45,7 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.Key("first_tenth_mean").Value(report.per_scan.first_tenth_mean_ms);
   json.Key("last_tenth_mean").Value(report.per_scan.last_tenth_mean_ms);
   json.EndObject();
-  json.Key("peak_memory_mib").Value(PeakRssMiB());
+  json.Key("peak_memory_mib").Value(peak_memory_mib);
   json.Key("particles").Value(report.particles);
   json.Key("keyframes").Value(report.keyframes);
   json.Key("loop_closures").BeginObject();
@@ -73,6 +77,60 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map) 
   json.EndObject();
   json.EndObject();
   return json.str();
+}
+
+// printf-style formatting of up to three numbers.
+std::string Printf(const char* format, double a, double b = 0.0, double c = 0.0) {
+  char text[128];
+  std::snprintf(text, sizeof(text), format, a, b, c);
+  return text;
+}
+
+// The page a person opens first (report.html): the headline numbers of report.json, the
+// method's counters and map.png, in one self-contained file.
+HtmlReport RunPage(const RunReport& report, double peak_memory_mib, const std::string& map_png) {
+  HtmlReport page;
+  const std::string log_name = std::filesystem::path(report.log_path).filename().string();
+  page.title = "hslam " + report.method + ": " + log_name;
+  page.subtitle = report.log_path;
+  const auto fact = [&page](const std::string& label, const std::string& value) {
+    page.facts.emplace_back(label, value);
+  };
+  fact("method", report.method + (report.motion.empty() ? "" : ", motion " + report.motion));
+  fact("scans", std::to_string(report.scans_processed) + " of " +
+                    std::to_string(report.scans_read) + " processed");
+  fact("log duration", Printf("%.1f s", report.log_duration_s));
+  fact("wall time", Printf("%.2f s", report.wall_time_s) +
+                        (report.wall_time_s > 0 ? Printf(" (%.1f× real time)",
+                                                         report.log_duration_s / report.wall_time_s)
+                                                : ""));
+  fact("ms per scan", Printf("mean %.3f, median %.3f, max %.2f", report.per_scan.mean_ms,
+                             report.per_scan.median_ms, report.per_scan.max_ms));
+  fact("peak memory", Printf("%.1f MiB", peak_memory_mib));
+  if (report.particles > 0) {
+    fact("particles", std::to_string(report.particles) +
+                          (report.map_mode.empty() ? "" : ", map " + report.map_mode) +
+                          (report.measurement.empty() ? "" : ", " + report.measurement));
+    fact("resamplings", std::to_string(report.resamplings));
+  }
+  fact("keyframes", std::to_string(report.keyframes));
+  fact("loop closures", std::to_string(report.loop_closures_accepted) + " accepted, " +
+                            std::to_string(report.loop_closures_rejected) + " rejected");
+  fact("partial", report.partial ? "yes (interrupted)" : "no");
+  if (report.particles > 0) fact("seed", std::to_string(report.seed));
+  if (!report.config_path.empty() || !report.config_overrides.empty()) {
+    std::string config = report.config_path.empty() ? "defaults" : report.config_path;
+    for (const std::string& assignment : report.config_overrides) config += ", " + assignment;
+    fact("configuration", config);
+  }
+  if (!report.method_counters.empty()) {
+    HtmlReport::Table counters{report.method + " counters", {{"counter", "value"}}};
+    for (const auto& [name, value] : report.method_counters)
+      counters.rows.push_back({name, Printf("%g", value)});
+    page.tables.push_back(std::move(counters));
+  }
+  page.images.push_back({"map.png: the occupancy grid and the trajectory", map_png});
+  return page;
 }
 
 }  // namespace
@@ -113,7 +171,11 @@ Status WriteRunOutputs(const std::string& dir, const Trajectory& trajectory,
   status = mapping::WriteMapPng(dir + "/map.png", map, {overlay}, png_options);
   if (!status.ok()) return status;
 
-  return WriteFileAtomically(dir + "/report.json", FormatReport(report, map));
+  const double peak_memory_mib = PeakRssMiB();
+  status =
+      WriteHtmlReport(dir + "/report.html", RunPage(report, peak_memory_mib, dir + "/map.png"));
+  if (!status.ok()) return status;
+  return WriteFileAtomically(dir + "/report.json", FormatReport(report, map, peak_memory_mib));
 }
 
 }  // namespace hslam::apps

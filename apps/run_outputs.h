@@ -53,8 +53,9 @@ struct RunReport {
 };
 
 // Writes DIR/trajectory.tum, DIR/map.pgm + map.yaml, DIR/map.png (the trajectory drawn on
-// the map) and DIR/report.json, each atomically. `report` gets the wall time and peak
-// memory at the moment of writing.
+// the map), DIR/report.html (the headline numbers, the method's counters and map.png in
+// one self-contained page) and DIR/report.json, each atomically, report.json last.
+// `report` gets the peak memory at the moment of writing.
 Status WriteRunOutputs(const std::string& dir, const Trajectory& trajectory,
                        const mapping::OccupancyGrid& grid, const RunReport& report);
 

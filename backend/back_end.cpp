@@ -36,6 +36,8 @@ bool BackEndOptions::IsValid(std::string* why) const {
   if (!(consistency_window_m >= 0.0 && consistency_m > 0.0 && consistency_per_m >= 0.0 &&
         consistency_rad > 0.0))
     return fail("consistency: window >= 0, tolerances > 0 (per_m >= 0)");
+  if (!(lone_min_score >= 0.0 && lone_max_chi2 >= 0.0))
+    return fail("lone_min_score and lone_max_chi2 must be >= 0");
   if (!(optimize_chi2 > 0.0 && optimize_every_loops >= 1 && reject_chi2 > 0.0))
     return fail("optimize_chi2 and reject_chi2 must be > 0, optimize_every_loops >= 1");
   return true;
@@ -92,8 +94,10 @@ Status BackEnd::AddNode(const LaserScan& scan, int scan_index, const Pose2& pose
   node.id = keyframe.id;
   node.pose = pose;
   if (Status s = graph_.AddNode(node); !s.ok()) return s;
+  int edge_index = -1;
   if (sequential != nullptr)
-    if (Status s = graph_.AddEdge(*sequential); !s.ok()) return s;
+    if (Status s = graph_.AddEdge(*sequential, &edge_index); !s.ok()) return s;
+  sequential_edges_.push_back(edge_index);
   keyframes_.push_back(keyframe);
   poses_.push_back(pose);
   ++stats_.keyframes;
@@ -166,17 +170,17 @@ Status BackEnd::SearchLoops(Update* update) {
       options_.loop.wide_search_every > 0 && current % options_.loop.wide_search_every == 0);
   stats_.search = loop_closer_.stats();
   // Forget closures too old to vouch for new ones; those never confirmed were inconsistent.
+  bool urgent = false;
+  const int loops_before = stats_.loops_added;
   std::size_t kept = 0;
   for (Hypothesis& old : recent_) {
     if (now - old.travelled_m <= options_.consistency_window_m) {
       recent_[kept++] = old;
-    } else if (!old.added) {
-      ++stats_.loops_inconsistent;
+    } else if (Status s = ResolveLone(&old, &urgent); !s.ok()) {
+      return s;
     }
   }
   recent_.resize(kept);
-  bool urgent = false;
-  const int loops_before = stats_.loops_added;
   for (const LoopClosure& closure : closures) {
     Hypothesis hypothesis{closure, now, false};
     for (Hypothesis& old : recent_) {
@@ -220,7 +224,47 @@ Status BackEnd::Optimize() {
   return Status::Ok();
 }
 
+double BackEnd::ChainChi2(const PoseGraphEdge& loop) const {
+  // Compose the sequential measurements from `from` to `to` with first-order covariance
+  // propagation, in `from`'s frame: P ← P·T, Σ ← J_P Σ J_Pᵀ + J_T C J_Tᵀ.
+  Pose2 chain;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  for (int node = loop.from + 1; node <= loop.to; ++node) {
+    const PoseGraphEdge& edge = graph_.edge(sequential_edges_[node]);
+    const Pose2& t = edge.T_from_to;
+    const double c = std::cos(chain.yaw), s = std::sin(chain.yaw);
+    Eigen::Matrix3d j_chain = Eigen::Matrix3d::Identity();
+    j_chain(0, 2) = -s * t.x - c * t.y;
+    j_chain(1, 2) = c * t.x - s * t.y;
+    Eigen::Matrix3d j_step = Eigen::Matrix3d::Identity();
+    j_step.topLeftCorner<2, 2>() << c, -s, s, c;
+    covariance = j_chain * covariance * j_chain.transpose() +
+                 j_step * edge.information.inverse() * j_step.transpose();
+    chain = chain * t;
+  }
+  const Eigen::Vector3d difference(loop.T_from_to.x - chain.x, loop.T_from_to.y - chain.y,
+                                   WrapAngle(loop.T_from_to.yaw - chain.yaw));
+  const Eigen::Matrix3d total = Symmetric(covariance + loop.information.inverse());
+  return difference.dot(total.inverse() * difference);
+}
+
+Status BackEnd::ResolveLone(Hypothesis* hypothesis, bool* urgent) {
+  if (hypothesis->added) return Status::Ok();
+  if (hypothesis->closure.score >= options_.lone_min_score &&
+      ChainChi2(hypothesis->closure.edge) <= options_.lone_max_chi2) {
+    ++stats_.loops_lone;
+    return AddLoop(hypothesis, urgent);
+  }
+  ++stats_.loops_inconsistent;
+  return Status::Ok();
+}
+
 Status BackEnd::Finish() {
+  // The closures still waiting for a partner get their lone check.
+  bool urgent = false;
+  for (Hypothesis& hypothesis : recent_)
+    if (Status s = ResolveLone(&hypothesis, &urgent); !s.ok()) return s;
+  recent_.clear();
   if (pending_loops_ == 0) return Status::Ok();
   return Optimize();
 }

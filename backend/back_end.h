@@ -46,6 +46,15 @@ struct BackEndOptions {
   double consistency_m = 0.1;
   double consistency_per_m = 0.02;
   double consistency_rad = 0.03;
+  // A closure no other one confirmed in its window (or still waiting at the end of the
+  // run, as a loop closed in the last metres is) is added all the same when it scores at
+  // least lone_min_score and the sequential edges can explain it: its difference from the
+  // chain of sequential measurements between its two keyframes has a chi-square below
+  // lone_max_chi2 in their compounded covariance plus its own (3 dof; 11.34: 99 %). A
+  // look-alike metres off along a short chain fails that; a true closure after a long,
+  // drifting loop passes.
+  double lone_min_score = 0.66;
+  double lone_max_chi2 = 11.34;
   PoseGraphOptions graph;
   // A new loop edge whose chi-square at the current estimate exceeds this starts an
   // optimisation at once; otherwise the graph is optimised every optimize_every_loops
@@ -63,7 +72,8 @@ struct BackEndStats {
   int keyframes = 0;
   int sequential_psm_failures = 0;  // sequential edges with the fallback covariance
   LoopClosureStats search;
-  int loops_inconsistent = 0;  // verified closures no other closure agreed with
+  int loops_inconsistent = 0;  // verified closures neither confirmed nor explained: dropped
+  int loops_lone = 0;          // verified closures added unconfirmed (chain-consistent)
   int loops_added = 0;         // verified closures added to the graph
   int loops_rejected = 0;      // of those, disabled by the chi-square check
   int optimizations = 0;
@@ -124,6 +134,10 @@ class BackEnd {
     bool added = false;
   };
   bool Consistent(const Hypothesis& a, const Hypothesis& b) const;
+  // The chi-square of the closure against the chain of sequential edges between its nodes.
+  double ChainChi2(const PoseGraphEdge& loop) const;
+  // An unconfirmed closure leaving the window: added when lone-consistent, else dropped.
+  Status ResolveLone(Hypothesis* hypothesis, bool* urgent);
   Status AddLoop(Hypothesis* hypothesis, bool* urgent);
 
   const BackEndOptions options_;
@@ -134,8 +148,9 @@ class BackEnd {
   frontend::PolarScan current_scan_;
   std::vector<Keyframe> keyframes_;
   std::vector<Pose2> poses_;
-  std::vector<int> loop_edges_;     // graph edge indices of the loop edges
-  std::vector<Hypothesis> recent_;  // closures within consistency_window_m of path
+  std::vector<int> loop_edges_;        // graph edge indices of the loop edges
+  std::vector<int> sequential_edges_;  // per node: its incoming sequential edge (-1: none)
+  std::vector<Hypothesis> recent_;     // closures within consistency_window_m of path
   int pending_loops_ = 0;
   double last_closure_travel_m_ = 0.0;
   BackEndStats stats_;

@@ -31,16 +31,20 @@ bool HybridSlamOptions::IsValid(std::string* why) const {
   if (!filter.IsValid(&inner)) return fail("frontend: " + inner);
   if (!laser_odometry.IsValid(&inner)) return fail("laser_odometry: " + inner);
   if (!back_end.IsValid(&inner)) return fail("backend: " + inner);
-  if (!(feedback_min_shift_m >= 0.0 && feedback_min_shift_rad >= 0.0))
-    return fail("feedback shifts must be >= 0");
+  if (!(feedback_min_shift_m >= 0.0 && feedback_min_shift_rad >= 0.0 &&
+        feedback_map_radius_m >= 0.0))
+    return fail("feedback shifts and map radius must be >= 0");
   return true;
 }
 
 mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
                                         const std::vector<Pose2>& poses,
-                                        const mapping::OccupancyGridOptions& options) {
+                                        const mapping::OccupancyGridOptions& options,
+                                        const Eigen::Vector2d& center, double radius_m) {
   mapping::OccupancyGrid grid(options);
-  for (std::size_t i = 0; i < keyframes.size(); ++i) grid.InsertScan(*keyframes[i].scan, poses[i]);
+  for (std::size_t i = 0; i < keyframes.size(); ++i)
+    if (radius_m <= 0.0 || (poses[i].translation() - center).norm() <= radius_m)
+      grid.InsertScan(*keyframes[i].scan, poses[i]);
   return grid;
 }
 
@@ -130,8 +134,9 @@ class Pipeline {
       return;
     const Stopwatch stopwatch;
     const Pose2 T_new_old = corrected * keyframe_pose_.Inverse();
-    filter->Reanchor(
-        T_new_old, BuildKeyframeMap(back_end.keyframes(), back_end.poses(), options_.filter.grid));
+    filter->Reanchor(T_new_old,
+                     BuildKeyframeMap(back_end.keyframes(), back_end.poses(), options_.filter.grid,
+                                      corrected.translation(), options_.feedback_map_radius_m));
     update_pose_ = T_new_old * update_pose_;
     keyframe_pose_ = corrected;
     ++run_->reanchors;

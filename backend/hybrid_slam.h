@@ -1,6 +1,7 @@
 #ifndef HSLAM_BACKEND_HYBRID_SLAM_H_
 #define HSLAM_BACKEND_HYBRID_SLAM_H_
 
+#include <Eigen/Core>
 #include <atomic>
 #include <functional>
 #include <memory>
@@ -36,6 +37,10 @@ struct HybridSlamOptions {
   bool feedback = true;
   double feedback_min_shift_m = 0.02;
   double feedback_min_shift_rad = 0.01;
+  // The filter's rebuilt map holds the keyframes within this distance of the newest one
+  // (metres; 0: all): the filter only ever matches near the robot, and the rebuild then
+  // costs the same after an hour as after a minute (the final map holds every scan).
+  double feedback_map_radius_m = 40.0;
 
   bool IsValid(std::string* why) const;
 };
@@ -74,10 +79,13 @@ Trajectory PlaceScans(const std::vector<Keyframe>& keyframes, const std::vector<
                       const std::vector<int>& keyframe_of_scan,
                       const std::vector<Pose2>& relative_to_keyframe);
 
-// A grid of the keyframe scans at their poses (the filter's map after a correction).
+// A grid of the keyframe scans at their poses (the filter's map after a correction); with
+// a radius, only of the keyframes within it of `center`.
 mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
                                         const std::vector<Pose2>& poses,
-                                        const mapping::OccupancyGridOptions& options);
+                                        const mapping::OccupancyGridOptions& options,
+                                        const Eigen::Vector2d& center = Eigen::Vector2d::Zero(),
+                                        double radius_m = 0.0);
 
 }  // namespace hslam::backend
 

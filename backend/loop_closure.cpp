@@ -82,7 +82,9 @@ std::vector<int> LoopCloser::Candidates(const std::vector<Keyframe>& keyframes,
   }
   std::sort(near.begin(), near.end());
   std::vector<int> chosen;
-  for (const auto& [distance, j] : near) {
+  for (const auto& entry : near) {
+    // A named copy: a structured binding cannot be captured by the lambda (C++17).
+    const int j = entry.second;
     if (static_cast<int>(chosen.size()) >= options_.max_candidates) break;
     const bool distinct = std::all_of(chosen.begin(), chosen.end(), [&](int c) {
       return std::abs(keyframes[c].travelled_m - keyframes[j].travelled_m) >=

@@ -3,13 +3,13 @@
 # LAPS times (default 5: 17 469 scans, 29 min of data) and mapped by each method; prints
 # peak RSS, ms per scan overall and over the first and last tenth of the run (a run that
 # slows down over time shows a ratio above 1) and the ATE against the ground truth.
-#   bench/long_run_benchmark.sh            METHODS="psm frontend" LAPS=5 by default
+#   bench/long_run_benchmark.sh            METHODS="psm frontend hybrid" LAPS=5 by default
 set -euo pipefail
 cd "$(dirname "$0")/.."
 hslam=build/bin/hslam
 out=${OUT:-out/long-run}
 laps=${LAPS:-5}
-methods=${METHODS:-"psm frontend"}
+methods=${METHODS:-"psm frontend hybrid"}
 mkdir -p "$out"
 "$hslam" simulate --world corridor-loop --laps "$laps" --seed 1 --out "$out/sim" >/dev/null
 

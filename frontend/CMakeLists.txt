@@ -16,3 +16,4 @@ add_library(hslam_frontend
 )
 target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_frontend PUBLIC hslam_core hslam_mapping)
+target_link_libraries(hslam_frontend PUBLIC Threads::Threads)

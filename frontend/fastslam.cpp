@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <numeric>
+#include <thread>
 
 namespace hslam::frontend {
 namespace {
@@ -115,6 +116,7 @@ bool FastSlamOptions::IsValid(std::string* why) const {
   if (!(max_insertions >= 1)) return fail("max_insertions must be >= 1");
   if (!(min_insertion_share >= 0.0 && min_insertion_share < 1.0))
     return fail("min_insertion_share must be in [0, 1)");
+  if (!(threads >= 1 && threads <= 256)) return fail("threads must be in [1, 256]");
   return true;
 }
 
@@ -135,6 +137,7 @@ FastSlam::FastSlam(const FastSlamOptions& options)
   const int n = options_.particles.count;
   predicted_.resize(n);
   refined_.resize(n);
+  outcomes_.resize(n);
   order_.resize(n);
 }
 
@@ -240,12 +243,15 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
     box_max.array() += margin;
   }
   if (weighted_map) distance_map_.Build(grids_[0], box_min, box_max);
-  double weight_sum = 0.0;  // Σ exp(-c E): the paper's "particle weight sum"
-  bool scored = false;
-  std::normal_distribution<double> unit_normal;
-  for (int i = 0; i < n; ++i) {
+  // Each particle is independent given the shared map (weighted mode): the loop runs on
+  // options_.threads threads. Every draw comes from the particle's own stream and every
+  // sum is taken afterwards in index order, so any thread count gives the same result.
+  // Per-particle maps share one distance-map buffer: that mode runs on one thread.
+  const int threads = weighted_map ? std::max(1, std::min(options_.threads, n)) : 1;
+  const auto update_particle = [&](int i) {
     const Pose2& pose = particles_.particle(i).pose;
     std::mt19937_64 rng = ParticleRng(i);
+    std::normal_distribution<double> unit_normal;
     // The motion model's sample: the proposal without refinement, and the start of the
     // refinement in recovery (the widened search).
     Pose2 sample = predicted_[i];
@@ -259,13 +265,14 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
       }
     }
     refined_[i] = sample;
+    outcomes_[i] = ParticleOutcome{};
     if (!weighted_map) distance_map_.Build(grids_[i], box_min, box_max);
-    if (distance_map_.obstacle_count() == 0 || points_.size() < 10) continue;
+    if (distance_map_.obstacle_count() == 0 || points_.size() < 10) return;
     if (options_.refine) {
       const ScanToMapResult refined =
           matcher_.Refine(points_, distance_map_, sample, predicted_[i], prior_information);
-      ++stats_.refinements;
-      stats_.refined += refined.converged;
+      outcomes_[i].refined = true;
+      outcomes_[i].converged = refined.converged;
       refined_[i] = refined.pose;
       // Draw from N(optimum, H⁻¹): the spread the map and the motion leave.
       const Eigen::LLT<Eigen::Matrix3d> covariance(refined.information.inverse());
@@ -284,12 +291,36 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
     const double e_rotation = AngleDistance(refined_[i].yaw, predicted_[i].yaw);
     const double prior = options_.energy_k_t * e_position + options_.energy_k_r * e_rotation;
     const double energy = fit.polar_error_m + prior;  // Eq. 2's E
-    weight_sum += std::exp(-options_.energy_c * energy);
-    const double delta_log_weight =
+    outcomes_[i].scored = true;
+    outcomes_[i].linear_weight = std::exp(-options_.energy_c * energy);
+    outcomes_[i].delta_log_weight =
         options_.measurement == MeasurementModel::kEnergy
             ? -options_.energy_c * energy
             : options_.likelihood_scale * fit.log_likelihood - options_.energy_c * prior;
-    particles_.AddLogWeight(i, delta_log_weight);
+  };
+  if (threads > 1) {
+    // Contiguous blocks, the first on this thread. Plain threads, started per update
+    // (tens of microseconds against a millisecond of work), never spin while they wait.
+    std::vector<std::thread> workers;
+    workers.reserve(threads - 1);
+    const auto block = [&](int t) {
+      for (int i = t * n / threads; i < (t + 1) * n / threads; ++i) update_particle(i);
+    };
+    for (int t = 1; t < threads; ++t) workers.emplace_back(block, t);
+    block(0);
+    for (std::thread& worker : workers) worker.join();
+  } else {
+    for (int i = 0; i < n; ++i) update_particle(i);
+  }
+  double weight_sum = 0.0;  // Σ exp(-c E): the paper's "particle weight sum"
+  bool scored = false;
+  for (int i = 0; i < n; ++i) {
+    const ParticleOutcome& outcome = outcomes_[i];
+    stats_.refinements += outcome.refined;
+    stats_.refined += outcome.converged;
+    if (!outcome.scored) continue;
+    weight_sum += outcome.linear_weight;
+    particles_.AddLogWeight(i, outcome.delta_log_weight);
     scored = true;
   }
   // The paper's condition 1: when even the best particles fit badly, the next prediction

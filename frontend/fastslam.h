@@ -108,6 +108,9 @@ struct FastSlamOptions {
   double insertion_merge_rad = 0.01;
   int max_insertions = 3;
   double min_insertion_share = 0.1;
+  // Threads of the per-particle loop (weighted map mode; per-particle maps use one). The
+  // output does not depend on it.
+  int threads = 2;
 
   bool IsValid(std::string* why) const;
 };
@@ -200,6 +203,15 @@ class FastSlam {
   std::vector<Pose2> predicted_;
   std::vector<Pose2> refined_;
   std::vector<int> order_;
+  // What each particle's correction produced, summed in index order after the loop.
+  struct ParticleOutcome {
+    bool refined = false;
+    bool converged = false;
+    bool scored = false;
+    double linear_weight = 0.0;
+    double delta_log_weight = 0.0;
+  };
+  std::vector<ParticleOutcome> outcomes_;
   FastSlamStats stats_;
 };
 

@@ -34,6 +34,10 @@ bool LaserOdometryOptions::IsValid(std::string* why) const {
     if (why) *why = "laser odometry: gate and speed caps must be positive";
     return false;
   }
+  if (!(unconverged_gate_chi2 >= 0.0) || !(unconverged_fit_ratio > 0.0)) {
+    if (why) *why = "laser odometry: unconverged gate must be >= 0 and fit ratio positive";
+    return false;
+  }
   return true;
 }
 
@@ -77,7 +81,7 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     matcher_.Prepare(scan, &reference_);
     has_reference_ = true;
     reference_pose_ = odom.value_or(Pose2());
-    reference_odometry_ = odom;
+    reference_odometry_ = last_odometry_ = odom;
     last_pose_ = previous_pose_ = reference_pose_;
     last_time_s_ = previous_time_s_ = scan.time_s;
     poses_seen_ = 1;
@@ -140,7 +144,17 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     const Eigen::Vector3d innovation(last_match_.T_ref_cur.x - guess.x,
                                      last_match_.T_ref_cur.y - guess.y,
                                      WrapAngle(last_match_.T_ref_cur.yaw - guess.yaw));
-    gated = innovation.dot(guess_information * innovation) > options_.gate_chi2;
+    const double distance2 = innovation.dot(guess_information * innovation);
+    gated = distance2 > options_.gate_chi2;
+    // An unconverged match is no minimum, so its information (which the gate and the
+    // fusion trust) is not its uncertainty: far from the guess it has to fit the scan
+    // clearly better than the guess does.
+    if (!gated && last_match_.status == PsmStatus::kNotConverged &&
+        distance2 > options_.unconverged_gate_chi2) {
+      const double match_fit = matcher_.FitError(reference_, current_, last_match_.T_ref_cur);
+      const double guess_fit = matcher_.FitError(reference_, current_, guess);
+      gated = !(match_fit < options_.unconverged_fit_ratio * guess_fit);
+    }
   }
   if (usable && !gated) {
     const Pose2 motion =
@@ -156,7 +170,12 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   } else {
     ++stats_.failed;
     if (gated) ++stats_.gated;
-    pose = predicted;
+    // No laser evidence for this scan: dead-reckon from the last pose by the odometry step
+    // since the last scan. The odometry motion since the reference (the guess) would put
+    // back the odometry error that the matches since the reference took out (fr079 at
+    // 1243.5 s: 0.16 rad of heading).
+    pose =
+        from_odometry && last_odometry_ ? last_pose_ * Between(*last_odometry_, *odom) : predicted;
     replace_reference = true;
   }
   if (replace_reference) {
@@ -165,6 +184,7 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     reference_odometry_ = odom;
     ++stats_.reference_updates;
   }
+  last_odometry_ = odom;
   previous_pose_ = last_pose_;
   previous_time_s_ = last_time_s_;
   last_pose_ = pose;

@@ -38,6 +38,17 @@ struct LaserOdometryOptions {
   // Gaussian, and a tighter gate on the radish logs rejects good matches (fr079: 68
   // rejected at 10 sigma, local error 0.039 m instead of 0.032 m).
   double gate_chi2 = 400.0;
+  // A match that did not converge (PsmStatus::kNotConverged) stopped while still moving:
+  // it is no minimum of the matching cost, so its information is no covariance and the
+  // gate above, which trusts that information, does not apply to it. Beyond this squared
+  // Mahalanobis distance from the guess (chi-square, 3 dof, 99 %) it is kept only if it
+  // fits the scan clearly better than the guess it started from: its FitError below
+  // unconverged_fit_ratio times the guess's. Otherwise it is rejected like a gated match
+  // (fr079 at 2109.7 s: a person steps in front of the stopping robot and PSM slides
+  // 0.6 m away to a pose that fits no better than the odometry). A gate at or above
+  // gate_chi2 turns the check off.
+  double unconverged_gate_chi2 = 11.34;
+  double unconverged_fit_ratio = 0.5;
   // Odometry whose position differs from the constant-velocity extrapolation by more
   // than odometry_glitch_m, while their headings agree within odometry_glitch_rad, is
   // suspect (a translation jump): the scan is also matched from the extrapolation and
@@ -59,8 +70,9 @@ struct LaserOdometryOptions {
 struct LaserOdometryStats {
   int scans = 0;
   int matched = 0;  // scans whose match converged
-  int failed = 0;   // scans placed by the guess alone
-  int gated = 0;    // of those, matches rejected as too far from the guess
+  int failed = 0;   // scans placed without a match, by dead reckoning
+  int gated = 0;    // of those, matches rejected as too far from the guess (or, unconverged,
+                    // as fitting no better than it)
   int reference_updates = 0;
   int odometry_overruled = 0;  // scans placed by the constant-velocity match instead
   int corridor_scans = 0;
@@ -68,8 +80,8 @@ struct LaserOdometryStats {
 
 // Laser odometry by chained Polar Scan Matching: each scan is matched against a reference
 // scan (a recent one, kept while it overlaps enough), seeded by wheel odometry or a
-// constant-velocity guess. A failed match places the scan by its guess and makes it the
-// new reference, so tracking goes on.
+// constant-velocity guess. A failed match places the scan by dead reckoning from the last
+// pose and makes it the new reference, so tracking goes on.
 class LaserOdometry {
  public:
   explicit LaserOdometry(const LaserOdometryOptions& options = {});
@@ -96,6 +108,7 @@ class LaserOdometry {
   bool has_reference_ = false;
   Pose2 reference_pose_;
   std::optional<Pose2> reference_odometry_;
+  std::optional<Pose2> last_odometry_;  // the odometry given with the last scan
   Pose2 last_pose_;
   Pose2 previous_pose_;
   double last_time_s_ = 0.0;

@@ -284,6 +284,22 @@ void PolarScanMatcher::Finish(const PolarScan& reference, const Pose2& T, double
   }
 }
 
+double PolarScanMatcher::FitError(const PolarScan& reference, const PolarScan& current,
+                                  const Pose2& T_ref_cur) {
+  const double cap = options_.final_max_error_m;
+  if (!reference.SameGeometry(current) || reference.size() < 3) return cap;
+  UpdateBearingTables(reference);
+  Project(current, RobotToLaser(T_ref_cur, reference.T_robot_laser));
+  double sum = 0.0;
+  int count = 0;
+  for (int j = 0; j < reference.size(); ++j) {
+    if (projected_[j] == kNone || !reference.IsValid(j)) continue;
+    sum += std::min<double>(std::abs(reference.range_m[j] - projected_[j]), cap);
+    ++count;
+  }
+  return count > 0 ? sum / count : cap;
+}
+
 PsmResult PolarScanMatcher::Match(const PolarScan& reference, const PolarScan& current,
                                   const Pose2& guess) {
   PsmResult result;

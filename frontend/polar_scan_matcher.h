@@ -66,6 +66,14 @@ class PolarScanMatcher {
   // frames). Never throws; failures are a status with the guess as pose.
   PsmResult Match(const PolarScan& reference, const PolarScan& current, const Pose2& guess);
 
+  // How well `current` fits `reference` at the pose T_ref_cur (robot frames), by the
+  // orientation search's criterion (§3.2): the mean |reference range - projected current
+  // range| over the bearings both scans cover, each term capped at final_max_error_m.
+  // Unlike e_psm, which averages only the associated bearings, it compares any two poses:
+  // a pose that associates fewer bearings pays the cap for the others. Returns the cap
+  // when the scans share no bearing or do not share a beam geometry.
+  double FitError(const PolarScan& reference, const PolarScan& current, const Pose2& T_ref_cur);
+
  private:
   void UpdateBearingTables(const PolarScan& scan);
   // Projects `current` into the reference laser frame at pose T (§3.1): fills projected_

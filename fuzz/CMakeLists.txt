@@ -1,6 +1,5 @@
-# libFuzzer targets, one per parser (configure with -DHSLAM_FUZZ=ON and clang; run them
-# with fuzz/run_fuzzers.sh). The config loader has no target yet: add config_fuzzer here
-# when it lands (SPEC §5: every parser fuzzed).
+# libFuzzer targets, one per parser (SPEC §5: every parser fuzzed). Configure with
+# -DHSLAM_FUZZ=ON and clang; run them with fuzz/run_fuzzers.sh.
 function(hslam_add_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE ${ARGN})
@@ -10,3 +9,8 @@ endfunction()
 hslam_add_fuzzer(carmen_reader_fuzzer hslam_core)
 hslam_add_fuzzer(g2o_io_fuzzer hslam_core)
 hslam_add_fuzzer(map_io_fuzzer hslam_mapping)
+
+# The configuration loader is compiled in alone rather than linking hslam_apps, so the fuzz
+# build compiles none of the commands; it needs the option structs of every component.
+hslam_add_fuzzer(config_fuzzer hslam_backend ${HSLAM_YAML_TARGET})
+target_sources(config_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/apps/config.cpp)

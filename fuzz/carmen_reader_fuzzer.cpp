@@ -51,13 +51,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace hslam;
   static const fuzz::ScratchDirectory scratch("carmen");
   static const std::string path = scratch.File("input.clf");
-  fuzz::WriteBytes(path, data, size);
-  SensorLog log;
-  const Status status = ReadCarmenLog(path, CarmenReaderOptions(), &log);
-  if (status.ok()) {
-    fuzz::CheckLog(log);
-  } else {
-    fuzz::CheckError(status, path);
-  }
+  fuzz::ReadScratchInput<SensorLog>(
+      path, data, size,
+      [](const std::string& file, SensorLog* log) {
+        return ReadCarmenLog(file, CarmenReaderOptions(), log);
+      },
+      fuzz::CheckLog);
   return 0;
 }

@@ -64,6 +64,22 @@ inline void CheckError(const Status& status, const std::string& path) {
   Check(OneLine(status.message()), "the error is not one line");
 }
 
+// The step every target repeats per input: writes the input to `path` (a ScratchDirectory
+// file), reads it back with `read(path, &result)` into a default `Result`, then checks the
+// outcome: `check(result)` when the read succeeds, CheckError when it fails.
+template <typename Result, typename Read, typename CheckResult>
+void ReadScratchInput(const std::string& path, const std::uint8_t* data, std::size_t size,
+                      Read read, CheckResult check) {
+  WriteBytes(path, data, size);
+  Result result;
+  const Status status = read(path, &result);
+  if (status.ok()) {
+    check(result);
+  } else {
+    CheckError(status, path);
+  }
+}
+
 inline bool Finite(const Pose2& pose) {
   return std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw);
 }

@@ -39,13 +39,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace hslam;
   static const fuzz::ScratchDirectory scratch("g2o");
   static const std::string path = scratch.File("input.g2o");
-  fuzz::WriteBytes(path, data, size);
-  G2oGraph graph;
-  const Status status = ReadG2o(path, &graph);
-  if (status.ok()) {
-    fuzz::CheckGraph(graph);
-  } else {
-    fuzz::CheckError(status, path);
-  }
+  fuzz::ReadScratchInput<G2oGraph>(path, data, size, ReadG2o, fuzz::CheckGraph);
   return 0;
 }

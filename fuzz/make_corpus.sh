@@ -6,7 +6,11 @@
 #           (the reader picks the decoder by magic bytes), plus one line of every message;
 #   map     "YAML, separator, image" inputs (fuzz/map_io_fuzzer.cpp): the simulator's world
 #           map and tiny hand-written PGM (P5, P2, 16-bit) and PNG maps;
-#   g2o     small hand-written graphs, plain and gzip.
+#   g2o     small hand-written graphs, plain and gzip;
+#   config  YAML configuration files (fuzz/config_fuzzer.cpp): the shipped
+#           data/config/default.yaml, partial files in block and flow style, anchors and
+#           aliases, CRLF, and files the loader must refuse (unknown key, wrong type, bad
+#           value, syntax error).
 # The simulated seeds need build/bin/hslam (HSLAM_BIN); without it they are skipped.
 #   fuzz/make_corpus.sh OUT_DIR
 set -euo pipefail
@@ -19,8 +23,8 @@ out=$(cd "$1" && pwd)
 cd "$(dirname "$0")/.."
 data_dir=${HSLAM_DATA_DIR:-../shared/data}
 hslam=${HSLAM_BIN:-build/bin/hslam}
-rm -rf "$out/carmen" "$out/g2o" "$out/map" "$out/sim"
-mkdir -p "$out/carmen" "$out/g2o" "$out/map"
+rm -rf "$out/carmen" "$out/g2o" "$out/map" "$out/config" "$out/sim"
+mkdir -p "$out/carmen" "$out/g2o" "$out/map" "$out/config"
 
 # The first N lines of a log (read to the end would be wasted: head closes the pipe).
 first_lines() { { "${@:2}" || true; } | head -n "$1"; }
@@ -121,7 +125,54 @@ printf 'VERTEX_SE2 0 0 0 0\nEDGE_SE2 0 0 0 0 0 1 0 0 1 0 1' >"$out/g2o/self-edge
 gzip -9 -n -c "$out/g2o/square.g2o" >"$out/g2o/square.g2o.gz"
 bzip2 -9 -c "$out/g2o/square.g2o" >"$out/g2o/square.g2o.bz2"
 
-for corpus in carmen g2o map; do
+cp data/config/default.yaml "$out/config/default.yaml"
+cat >"$out/config/partial.yaml" <<'YAML'
+# a few keys of each kind: the others keep their defaults
+frontend:
+  energy_c: 80
+  particles:
+    count: 7
+  motion: imu-psm
+  measurement: likelihood-field
+  map_mode: per-particle
+  fusion: {mode: scalar}
+  refine: false
+  seed: 18446744073709551615
+psm:
+  max_range_m: +8.5e0
+  median_window: 1
+grid:
+  resolution_m: "0.1"
+reader:
+  strict: true
+localization:
+YAML
+cat >"$out/config/flow-style.yaml" <<'YAML'
+{psm: {max_range_m: 8.5, min_range_m: 0.05}, grid: {resolution_m: 0.025},
+ reader: {max_kept_warnings: 0}, frontend: {velocity: {}}}
+YAML
+cat >"$out/config/anchors.yaml" <<'YAML'
+---
+localization:
+  likelihood: &field
+    sigma_hit_m: 0.3
+    beam_stride: 2
+  global_likelihood: *field
+  motion: &noise {alpha1: 0.01, alpha2: 0.02}
+frontend:
+  proposal: *noise
+...
+YAML
+printf 'laser_odometry:\r\n  gate_chi2: 9.21\r\n  max_speed_mps: 2.5\r\n' >"$out/config/crlf.yaml"
+printf '# only a comment\n' >"$out/config/comment-only.yaml"
+printf 'frontend:\n  particles:\n    cuont: 7\n' >"$out/config/unknown-key.yaml"
+printf 'frontend:\n  energy_c: [1, 2]\n  refine: yes\n' >"$out/config/wrong-type.yaml"
+printf 'psm:\n  median_window: 4\n' >"$out/config/invalid-value.yaml"
+printf 'frontend: [1, 2\n' >"$out/config/syntax-error.yaml"
+printf 'grid:\n  resolution_m: 0.1\n  resolution_m: 0.2\n' >"$out/config/duplicate-key.yaml"
+printf -- '- psm\n- grid\n' >"$out/config/list.yaml"
+
+for corpus in carmen g2o map config; do
   echo "make_corpus: $out/$corpus: $(find "$out/$corpus" -type f | wc -l) seeds," \
     "$(du -sk "$out/$corpus" | cut -f1) KiB"
 done

@@ -45,14 +45,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::size_t yaml_size = split == std::string_view::npos ? size : split;
   const std::size_t image_begin =
       split == std::string_view::npos ? size : split + fuzz::kSeparator.size();
-  fuzz::WriteBytes(yaml_path, data, yaml_size);
   fuzz::WriteBytes(image_path, data + image_begin, size - image_begin);
-  mapping::MapImage map;
-  const Status status = mapping::ReadMapFiles(yaml_path, &map);
-  if (status.ok()) {
-    fuzz::CheckMap(map);
-  } else {
-    fuzz::CheckError(status, yaml_path);
-  }
+  fuzz::ReadScratchInput<mapping::MapImage>(yaml_path, data, yaml_size, mapping::ReadMapFiles,
+                                            fuzz::CheckMap);
   return 0;
 }

@@ -214,6 +214,8 @@ frontend:
     occupied_probability: 0.65
     # Distances are clipped here (metres): far from walls only the direction matters.
     max_distance_m: 1.0
+  # Threads of the per-particle loop (weighted maps); results do not depend on it.
+  threads: 2
   # Eq. 2's K_m: the log-odds of one scan's insertion are scaled by K_m * w_p.
   map_gain: 1.0
   # Weighted map: particles within this distance (metres) ...
@@ -249,6 +251,10 @@ backend:
   consistency_per_m: 0.02
   # ... and this (radians) of the same pose.
   consistency_rad: 0.03
+  # An unconfirmed closure is still added if it scores at least this ...
+  lone_min_score: 0.66
+  # ... and fits the chain of sequential edges between its keyframes (chi-square, 3 dof).
+  lone_max_chi2: 11.34
   # A new loop edge with a chi-square above this at the estimate optimises at once ...
   optimize_chi2: 9.0
   # ... otherwise the graph is optimised every this many loop edges (and at the end).
@@ -263,6 +269,8 @@ backend:
   feedback_min_shift_m: 0.02
   # ... or turned this much.
   feedback_min_shift_rad: 0.01
+  # The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all).
+  feedback_map_radius_m: 40.0
   # Loop-closure search: candidates near the estimate, verified against submaps.
   loop:
     # Candidates: keyframes the robot left at least this far of path ago (metres) ...

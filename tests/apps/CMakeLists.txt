@@ -2,6 +2,8 @@ hslam_add_test_suite(apps_tests
   argument_parser_test.cpp
   html_report_test.cpp
   config_test.cpp
+  run_outputs_test.cpp
+  back_end_outputs_test.cpp
 )
 # config_test reads the shipped configuration files under data/config.
 target_compile_definitions(apps_tests PRIVATE HSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

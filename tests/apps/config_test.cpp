@@ -190,6 +190,31 @@ TEST(ConfigTest, WrongTypeNamesTheKeyAndLine) {
   EXPECT_TRUE(Contains(error_of("- a\n- b\n"), ":1:1: the configuration must be a mapping"));
 }
 
+// Keys, values and yaml-cpp's own messages echo the file: their line breaks and other
+// control characters are escaped, so every error stays one line (fuzz/config_fuzzer).
+TEST(ConfigTest, ErrorsEchoingTheInputStayOneLine) {
+  TemporaryDirectory dir;
+  HslamConfig config;
+  const auto error_of = [&](const std::string& text) {
+    const Status status = LoadText(dir, text, &config);
+    EXPECT_EQ(status.code(), Status::Code::kInvalidInput);
+    EXPECT_EQ(status.message().find_first_of("\n\r"), std::string::npos) << status.message();
+    return status.message();
+  };
+  // The fuzzer's finding: yaml-cpp's "unknown escape character" message ended in a newline.
+  const char finding[] =
+      "fronten\xff\0\n  particles:\n\x01   cuont\0\0\0\0\0\0\0\x1e\x11: \xff\0"
+      "8\n";
+  EXPECT_TRUE(Contains(error_of(std::string(finding, sizeof(finding) - 1)), "YAML syntax error"));
+  EXPECT_TRUE(Contains(error_of("frontend:\n  energy_c: \"eighty\\nnine\"\n"),
+                       ":2:13: frontend.energy_c: expects a number, got 'eighty\\nnine'"));
+  EXPECT_TRUE(Contains(error_of("\"fron\\r\\n\\ttend\": 1\n"), "unknown key 'fron\\r\\n\\ttend'"));
+  EXPECT_TRUE(Contains(error_of("frontend:\n  particles: \"7\\e[2J\"\n"),
+                       "'frontend.particles' must be a mapping of keys, got '7\\x1b[2J'"));
+  EXPECT_EQ(ApplyOverride("frontend.energy_c=a\nb", &config).message(),
+            "--set frontend.energy_c=a\\nb: expects a number, got 'a\\nb'");
+}
+
 TEST(ConfigTest, BadFilesAndInvalidValuesAreInvalidInput) {
   TemporaryDirectory dir;
   HslamConfig config;

@@ -25,6 +25,33 @@ TEST(HtmlReportTest, EmbedsImagesAndEscapesText) {
   EXPECT_NE(html.find("<dt>scans</dt><dd>13631</dd>"), std::string::npos);
 }
 
+// The layout a run's report.html relies on: the facts in their order, then the tables, then
+// the images, each image's data URI first in its tag (what the e2e checks look for).
+TEST(HtmlReportTest, FactsInOrderThenTablesThenImages) {
+  testing::TemporaryDirectory dir;
+  testing::WriteTextFile(dir.File("map.png"), "Man");
+  HtmlReport report;
+  report.title = "hslam hybrid: log.clf";
+  report.facts = {{"method", "hybrid"}, {"keyframes", "290"}, {"loop closures", "31 accepted"}};
+  report.tables.push_back({"hybrid counters", {{"counter", "value"}, {"loops_added", "43"}}});
+  report.images.push_back({"map <png>", dir.File("map.png")});
+  std::string html;
+  ASSERT_TRUE(FormatHtmlReport(report, &html).ok());
+  const std::size_t method = html.find("<dt>method</dt>");
+  const std::size_t keyframes = html.find("<dt>keyframes</dt>");
+  const std::size_t loops = html.find("<dt>loop closures</dt><dd>31 accepted</dd>");
+  const std::size_t table = html.find("<caption>hybrid counters</caption>");
+  const std::size_t image =
+      html.find("<img src=\"data:image/png;base64,TWFu\" alt=\"map &lt;png&gt;\">");
+  ASSERT_NE(method, std::string::npos) << html;
+  ASSERT_NE(image, std::string::npos) << html;
+  EXPECT_LT(method, keyframes);
+  EXPECT_LT(keyframes, loops);
+  EXPECT_LT(loops, table);
+  EXPECT_LT(table, image);
+  EXPECT_NE(html.find("<figcaption>map &lt;png&gt;</figcaption>"), std::string::npos);
+}
+
 TEST(HtmlReportTest, Base64PadsPartialGroups) {
   testing::TemporaryDirectory dir;
   testing::WriteTextFile(dir.File("b.png"), "Ma");

@@ -1,6 +1,7 @@
-// `hslam compare` end to end: on a simulated office run against its ground truth, on the
-// shared Intel log against its relations (the numbers must be those of `hslam evaluate`),
-// on bad input (exit 2, nothing run) and with a failing run (exit 1, the others reported).
+// `hslam compare` end to end: on a simulated office run against its ground truth (with and
+// without the hybrid method and its loop closures), on the shared Intel log against its
+// relations (the numbers must be those of `hslam evaluate`), on bad input (exit 2, nothing
+// run) and with a failing run (exit 1, the others reported).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -112,6 +113,62 @@ TEST(CompareCommandTest, SimulatedOfficeAgainstGroundTruth) {
     EXPECT_TRUE(std::filesystem::exists(compare + "/runs/" + run + "/trajectory.tum")) << run;
 }
 
+// The hybrid run's back end shows in the tables (keyframes, loop closures as its
+// report.json counts them), its map is under trajectories.png, and --set reaches each run.
+TEST(CompareCommandTest, HybridRowsHaveLoopClosuresAndItsMapIsUnderThePlot) {
+  TemporaryDirectory dir;
+  std::string out, err;
+  ASSERT_EQ(RunHslam("simulate --world office --seed 1 --out " + dir.File("sim"), &out, &err), 0)
+      << err;
+  const std::string compare = dir.File("compare");
+  ASSERT_EQ(RunHslam("compare " + dir.File("sim/log.clf") + " --groundtruth " +
+                         dir.File("sim/groundtruth.tum") +
+                         " --methods odometry,hybrid --set frontend.particles.count=20 --jobs 2 "
+                         "--quiet --out " +
+                         compare,
+                     &out, &err),
+            0)
+      << err;
+  const std::string run_report = ReadTextFile(compare + "/runs/hybrid/report.json");
+  EXPECT_EQ(JsonNumber(run_report, {"particles"}), 20) << run_report;  // --set passed on
+  const double keyframes = JsonNumber(run_report, {"keyframes"});
+  const double accepted = JsonNumber(run_report, {"loop_closures", "accepted"});
+  const double rejected = JsonNumber(run_report, {"loop_closures", "rejected"});
+  EXPECT_GT(keyframes, 50) << run_report;
+  EXPECT_GT(accepted, 0) << run_report;  // the office has loops
+
+  const std::string table = ReadTextFile(compare + "/table.json");
+  const size_t hybrid = RunEntry(table, "hybrid");
+  const size_t odometry = RunEntry(table, "odometry");
+  ASSERT_NE(hybrid, std::string::npos) << table;
+  EXPECT_NE(table.find("\"map_from\": \"hybrid\""), std::string::npos) << table;
+  EXPECT_NE(table.find("\"frontend.particles.count=20\""), std::string::npos) << table;
+  EXPECT_EQ(JsonNumber(table, {"keyframes"}, hybrid), keyframes);
+  EXPECT_EQ(JsonNumber(table, {"loop_closures", "accepted"}, hybrid), accepted);
+  EXPECT_EQ(JsonNumber(table, {"loop_closures", "rejected"}, hybrid), rejected);
+  EXPECT_EQ(JsonNumber(table, {"keyframes"}, odometry), 0);
+  const double hybrid_ate = JsonNumber(table, {"ate", "position_m", "rmse"}, hybrid);
+  EXPECT_LT(hybrid_ate, 0.3);
+  EXPECT_LT(hybrid_ate, JsonNumber(table, {"ate", "position_m", "rmse"}, odometry) / 10);
+
+  const std::string table_md = ReadTextFile(compare + "/table.md");
+  EXPECT_NE(table_md.find("| keyframes | loop closures acc/rej |"), std::string::npos) << table_md;
+  const auto count = [](double value) { return std::to_string(static_cast<int>(value)); };
+  EXPECT_NE(table_md.find(" | " + count(keyframes) + " | " + count(accepted) + " / " +
+                          count(rejected) + " |\n"),
+            std::string::npos)
+      << table_md;
+  EXPECT_NE(table_md.find("| — | — |\n"), std::string::npos) << table_md;  // odometry's row
+  EXPECT_NE(table_md.find("over the map of `hybrid`"), std::string::npos) << table_md;
+  ExpectDecodablePng(compare + "/trajectories.png");
+  ExpectDecodablePng(compare + "/errors.png");
+  const std::string html = ReadTextFile(compare + "/report.html");
+  EXPECT_NE(html.find("<th>loop closures acc/rej</th>"), std::string::npos);
+  EXPECT_NE(html.find("trajectories over the map of hybrid"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(compare + "/runs/hybrid/report.html"));
+  EXPECT_TRUE(std::filesystem::exists(compare + "/runs/hybrid/graph.g2o"));
+}
+
 TEST(CompareCommandTest, IntelRelationErrorsAreThoseOfEvaluate) {
   HSLAM_REQUIRE_DATA("radish/intel.clf.bz2", log_path);
   HSLAM_REQUIRE_DATA("radish/intel.relations", relations_path);
@@ -200,6 +257,12 @@ TEST_F(CompareBadInputTest, MissingFilesUnknownMethodsAndReferenceChoiceExitTwo)
                        dir_.File("log.relations") + " --methods odometry",
                    "exactly one of --relations or --groundtruth");
   ExpectUsageError(log_ + " --groundtruth " + truth_ + " --methods odometry --jobs 0", "--jobs");
+  // Settings every run gets are offered to the map command first too.
+  ExpectUsageError(log_ + " --groundtruth " + truth_ + " --methods odometry --set nosuch.key=1",
+                   "unknown key 'nosuch.key'");
+  ExpectUsageError(
+      log_ + " --groundtruth " + truth_ + " --methods hybrid --config " + dir_.File("missing.yaml"),
+      "missing.yaml");
 }
 
 TEST_F(CompareBadInputTest, AFailingRunIsQuotedAndTheOthersStillReported) {

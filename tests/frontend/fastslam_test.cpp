@@ -59,7 +59,8 @@ TEST(FastSlamTest, CorrectsTheWheelErrorThatMakesOdometryDriftMetres) {
   const SimulationResult& sim = Office();
   const double odometry_ate =
       evaluation::ComputeAte(OdometryAtScans(sim.log), sim.groundtruth).position_error_m.rmse;
-  const FilterRun run = RunOn(sim.log, sim.groundtruth, Options(MotionSource::kOdometry));
+  // The default filter (50 particles): the product's configuration.
+  const FilterRun run = RunOn(sim.log, sim.groundtruth, FastSlamOptions{});
   EXPECT_GT(odometry_ate, 3.0);
   EXPECT_LE(run.ate_rmse_m, 0.10);
   EXPECT_GT(run.stats.updates, 300);
