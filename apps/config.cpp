@@ -249,6 +249,10 @@ void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
          "... while the headings agree within this (radians): the scan is also matched from it.");
   Number("odometry_overrule_ratio", &o->odometry_overrule_ratio,
          "That match wins if the odometry-seeded one failed or its e_psm is below this share.");
+  Number("unconverged_gate_chi2", &o->unconverged_gate_chi2,
+         "An unconverged match farther than this (chi-square) from the guess is kept only ...");
+  Number("unconverged_fit_ratio", &o->unconverged_fit_ratio,
+         "... when its capped fit error is below this share of the guess's (an occluder).");
   Number("odometry_glitch_max_gap_s", &o->odometry_glitch_max_gap_s,
          "The glitch check runs only when the previous scan is at most this old (seconds).");
   Number("max_speed_mps", &o->max_speed_mps,

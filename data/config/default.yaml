@@ -71,6 +71,10 @@ laser_odometry:
   odometry_glitch_rad: 0.25
   # That match wins if the odometry-seeded one failed or its e_psm is below this share.
   odometry_overrule_ratio: 0.5
+  # An unconverged match farther than this (chi-square) from the guess is kept only ...
+  unconverged_gate_chi2: 11.34
+  # ... when its capped fit error is below this share of the guess's (an occluder).
+  unconverged_fit_ratio: 0.5
   # The glitch check runs only when the previous scan is at most this old (seconds).
   odometry_glitch_max_gap_s: 0.5
   # Speed cap of the constant-velocity extrapolation (m/s).

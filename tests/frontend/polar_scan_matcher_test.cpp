@@ -243,6 +243,49 @@ TEST(PsmLaserOffsetTest, WorksInRobotFramesWithAnOffsetLaser) {
   EXPECT_TRUE(testing::PoseNear(result.T_ref_cur, motion, 0.01, 0.2 * M_PI / 180.0));
 }
 
+// FitError ranks poses: at the true motion the scans fit to about the range noise, 0.3 m
+// or 3 degrees away they fit at least twice as badly, and no term exceeds the cap.
+TEST(PsmFitErrorTest, IsLowestAtTheTrueMotion) {
+  const BuiltinWorld office = World("office");
+  const LaserOptions laser = MakeLaserOptions(LaserPreset::kSickLms200);
+  PolarScanMatcher matcher;
+  const double cap = matcher.options().final_max_error_m;
+  std::mt19937_64 rng(31);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  LaserScan a, b;
+  PolarScan reference, current;
+  std::vector<double> at_truth_errors;
+  int pairs = 0, shifted_worse = 0, turned_worse = 0;
+  for (const Pose2& pose : RoutePoses(office, 100)) {
+    const Pose2 motion(0.2 * unit(rng), 0.1 * unit(rng), 0.1 * unit(rng));
+    SimulateLaserScan(office.world, laser, pose, rng, &a);
+    SimulateLaserScan(office.world, laser, pose * motion, rng, &b);
+    matcher.Prepare(a, &reference);
+    matcher.Prepare(b, &current);
+    const double at_truth = matcher.FitError(reference, current, motion);
+    at_truth_errors.push_back(at_truth);
+    const double direction = M_PI * unit(rng);
+    const double shifted =
+        matcher.FitError(reference, current,
+                         motion * Pose2(0.3 * std::cos(direction), 0.3 * std::sin(direction), 0));
+    const double turned =
+        matcher.FitError(reference, current, motion * Pose2(0, 0, unit(rng) > 0 ? 0.05 : -0.05));
+    EXPECT_LE(std::max(shifted, turned), cap);
+    ++pairs;
+    shifted_worse += shifted > 2.0 * at_truth;
+    turned_worse += turned > 2.0 * at_truth;
+  }
+  // Bearings that see a surface only from one of the two poses pay the cap.
+  EXPECT_LT(Median(at_truth_errors), 0.03);
+  EXPECT_GE(shifted_worse, pairs * 95 / 100) << shifted_worse << " of " << pairs;
+  EXPECT_GE(turned_worse, pairs * 95 / 100) << turned_worse << " of " << pairs;
+
+  // Scans of different beam geometry do not fit at all.
+  matcher.Prepare(FlatScan(181, 3.0f), &reference);
+  matcher.Prepare(FlatScan(361, 3.0f), &current);
+  EXPECT_EQ(matcher.FitError(reference, current, Pose2()), cap);
+}
+
 TEST(PsmOptionsTest, RejectsBadOptions) {
   PsmOptions options;
   std::string why;
