@@ -90,4 +90,26 @@ Status ReadBackEndOutputs(const std::string& dir, BackEndRecord* record) {
   return Status::Ok();
 }
 
+void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
+  const int accepted = stats.loops_added - stats.loops_rejected;
+  report->keyframes = stats.keyframes;
+  report->loop_closures_accepted = accepted;
+  report->loop_closures_rejected = static_cast<int>(stats.search.candidates) - accepted;
+  const auto count = [report](const char* name, double value) {
+    report->method_counters.emplace_back(name, value);
+  };
+  count("keyframes", stats.keyframes);
+  count("loop_candidates", static_cast<double>(stats.search.candidates));
+  count("loops_matched", static_cast<double>(stats.search.matched));
+  count("loops_refused_refinement",
+        static_cast<double>(stats.search.moved + stats.search.few_inliers));
+  count("loops_verified", static_cast<double>(stats.search.found));
+  count("loops_inconsistent", stats.loops_inconsistent);
+  count("loops_lone", stats.loops_lone);
+  count("loops_added", stats.loops_added);
+  count("loops_rejected_chi2", stats.loops_rejected);
+  count("optimizations", stats.optimizations);
+  count("optimization_s", stats.optimization_time_s);
+}
+
 }  // namespace hslam::apps

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/run_outputs.h"
 #include "backend/back_end.h"
 #include "backend/types.h"
 #include "core/status.h"
@@ -19,6 +20,11 @@ namespace hslam::apps {
 // DIR/keyframes.tum (each keyframe's scan time and corrected pose, in node-id order), each
 // atomically. The folder must exist.
 Status WriteBackEndOutputs(const std::string& dir, const backend::BackEnd& back_end);
+
+// The back end's keyframes, loop-closure counts and counters in a run's report, as map
+// --method hybrid and refine write them (accepted: loop edges left in the graph; rejected:
+// the other candidates).
+void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report);
 
 // An earlier run's back end as those two files hold it.
 struct BackEndRecord {

@@ -266,28 +266,9 @@ int RunMapCommand(int argc, char** argv) {
     report.measurement = frontend::MeasurementModelName(filter_options.measurement);
   }
   if (hybrid.back_end != nullptr) {
-    const backend::BackEndStats& stats = hybrid.back_end->stats();
-    const int accepted = stats.loops_added - stats.loops_rejected;
-    report.keyframes = stats.keyframes;
-    report.loop_closures_accepted = accepted;
-    report.loop_closures_rejected = static_cast<int>(stats.search.candidates) - accepted;
-    const auto count = [&report](const char* name, double value) {
-      report.method_counters.emplace_back(name, value);
-    };
-    count("keyframes", stats.keyframes);
-    count("loop_candidates", static_cast<double>(stats.search.candidates));
-    count("loops_matched", static_cast<double>(stats.search.matched));
-    count("loops_refused_refinement",
-          static_cast<double>(stats.search.moved + stats.search.few_inliers));
-    count("loops_verified", static_cast<double>(stats.search.found));
-    count("loops_inconsistent", stats.loops_inconsistent);
-    count("loops_lone", stats.loops_lone);
-    count("loops_added", stats.loops_added);
-    count("loops_rejected_chi2", stats.loops_rejected);
-    count("optimizations", stats.optimizations);
-    count("optimization_s", stats.optimization_time_s);
-    count("reanchors", hybrid.reanchors);
-    count("reanchor_s", hybrid.reanchor_time_s);
+    FillBackEndReport(hybrid.back_end->stats(), &report);
+    report.method_counters.emplace_back("reanchors", hybrid.reanchors);
+    report.method_counters.emplace_back("reanchor_s", hybrid.reanchor_time_s);
   }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");

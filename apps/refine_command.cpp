@@ -118,31 +118,6 @@ Status MatchToLog(const std::vector<const LaserScan*>& scans, EarlierRun* run) {
   return Status::Ok();
 }
 
-// What the new back end did, as map --method hybrid reports it.
-void FillBackEndReport(const backend::BackEnd& back_end, int earlier_loops, RunReport* report) {
-  const backend::BackEndStats& stats = back_end.stats();
-  const int accepted = stats.loops_added - stats.loops_rejected;
-  report->keyframes = stats.keyframes;
-  report->loop_closures_accepted = accepted;
-  report->loop_closures_rejected = static_cast<int>(stats.search.candidates) - accepted;
-  const auto count = [report](const char* name, double value) {
-    report->method_counters.emplace_back(name, value);
-  };
-  count("keyframes", stats.keyframes);
-  count("earlier_loops", earlier_loops);
-  count("loop_candidates", static_cast<double>(stats.search.candidates));
-  count("loops_matched", static_cast<double>(stats.search.matched));
-  count("loops_refused_refinement",
-        static_cast<double>(stats.search.moved + stats.search.few_inliers));
-  count("loops_verified", static_cast<double>(stats.search.found));
-  count("loops_inconsistent", stats.loops_inconsistent);
-  count("loops_lone", stats.loops_lone);
-  count("loops_added", stats.loops_added);
-  count("loops_rejected_chi2", stats.loops_rejected);
-  count("optimizations", stats.optimizations);
-  count("optimization_s", stats.optimization_time_s);
-}
-
 // Every scan the earlier run placed, at its place relative to its keyframe (the last one
 // at or before it; keyframe 0 before the first) carried over to the new keyframe poses.
 // The keyframe motions are the earlier corrected ones, the frame the relative places are
@@ -253,7 +228,8 @@ int RunRefineCommand(int argc, char** argv) {
   report.reordered_messages = log.reordered_messages;
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(scan_ms);
-  FillBackEndReport(back_end, static_cast<int>(record.loops.size()), &report);
+  FillBackEndReport(back_end.stats(), &report);
+  report.method_counters.emplace_back("earlier_loops", static_cast<double>(record.loops.size()));
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");
   if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
