@@ -345,6 +345,10 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
          "A new loop edge with a chi-square above this at the estimate optimises at once ...");
   Integer("optimize_every_loops", &o->optimize_every_loops,
           "... otherwise the graph is optimised every this many loop edges (and at the end).");
+  Number("optimize_spacing", &o->optimize_spacing,
+         "Optimisations wait for this share of the graph's keyframes to be added (0: none).");
+  Integer("incremental_max_iterations", &o->incremental_max_iterations,
+          "Iteration limit of the optimisations during the run (0: graph.max_iterations).");
   Number("reject_chi2", &o->reject_chi2,
          "After optimising, loop edges with a chi-square above this are disabled (3 dof).");
   Choice("sequential_source", &hybrid->sequential_source, &backend::ParseSequentialSource,
@@ -355,8 +359,11 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number("feedback_min_shift_m", &hybrid->feedback_min_shift_m,
          "... when the newest keyframe moved at least this far (metres) ...");
   Number("feedback_min_shift_rad", &hybrid->feedback_min_shift_rad, "... or turned this much.");
-  Number("feedback_map_radius_m", &hybrid->feedback_map_radius_m,
-         "The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all).");
+  Number(
+      "feedback_map_radius_m", &hybrid->feedback_map_radius_m,
+      "The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all) ...");
+  Number("feedback_map_cell_m", &hybrid->feedback_map_cell_m,
+         "... the newest per cell of this size and heading quadrant (metres; 0: all of them).");
   Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
   backend::LoopClosureOptions* l = &o->loop;
   Number("min_travel_m", &l->min_travel_m,
@@ -369,6 +376,10 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Integer(
       "wide_search_every", &l->wide_search_every,
       "Every this many keyframes the wide search covers all of max_search_radius_m (0: never).");
+  Number("sparse_search_within_m", &l->sparse_search_within_m,
+         "While the last closure is less than this much path back (metres) ...");
+  Integer("sparse_search_every", &l->sparse_search_every,
+          "... only every this-many-th keyframe is searched for closures.");
   Integer("max_candidates", &l->max_candidates,
           "At most this many candidates per keyframe, nearest first ...");
   Number("candidate_spacing_m", &l->candidate_spacing_m,
@@ -376,6 +387,8 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number("submap_travel_m", &l->submap_travel_m,
          "A submap holds the keyframes within this path distance of its centre (metres) ...");
   Integer("max_submap_keyframes", &l->max_submap_keyframes, "... at most this many of them.");
+  Integer("submap_stride", &l->submap_stride,
+          "Narrow-search submaps are centred on keyframes with ids a multiple of this.");
   Number("submap_resolution_m", &l->submap_resolution_m, "Submap cell size (metres).");
   Number("submap_max_range_m", &l->submap_max_range_m, "Submap insertion range (metres).");
   Integer("cached_submaps", &l->cached_submaps, "Submaps kept built (least recently used out).");

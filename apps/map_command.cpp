@@ -269,6 +269,7 @@ int RunMapCommand(int argc, char** argv) {
     FillBackEndReport(hybrid.back_end->stats(), &report);
     report.method_counters.emplace_back("reanchors", hybrid.reanchors);
     report.method_counters.emplace_back("reanchor_s", hybrid.reanchor_time_s);
+    report.method_counters.emplace_back("finish_s", hybrid.finish_time_s);
   }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");

@@ -209,7 +209,7 @@ int RunRefineCommand(int argc, char** argv) {
                            : refined > 0 ? earlier.keyframe_scans[refined]
                                          : 0;
   scan_ms.resize(mapped_scans);
-  if (!scan_ms.empty()) scan_ms.back() += finish.ElapsedMs();
+  const double finish_s = finish.ElapsedSeconds();
 
   const Trajectory trajectory = PlaceEarlierScans(earlier, back_end, mapped_scans);
   const std::vector<const LaserScan*> mapped(scans.begin(), scans.begin() + mapped_scans);
@@ -229,6 +229,7 @@ int RunRefineCommand(int argc, char** argv) {
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(scan_ms);
   FillBackEndReport(back_end.stats(), &report);
+  report.method_counters.emplace_back("finish_s", finish_s);
   report.method_counters.emplace_back("earlier_loops", static_cast<double>(record.loops.size()));
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");

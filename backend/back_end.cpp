@@ -40,6 +40,9 @@ bool BackEndOptions::IsValid(std::string* why) const {
     return fail("lone_min_score and lone_max_chi2 must be >= 0");
   if (!(optimize_chi2 > 0.0 && optimize_every_loops >= 1 && reject_chi2 > 0.0))
     return fail("optimize_chi2 and reject_chi2 must be > 0, optimize_every_loops >= 1");
+  if (!(optimize_spacing >= 0.0 && optimize_spacing <= 1.0))
+    return fail("optimize_spacing must be in [0, 1]");
+  if (incremental_max_iterations < 0) return fail("incremental_max_iterations must be >= 0");
   return true;
 }
 
@@ -165,9 +168,13 @@ Status BackEnd::AddLoop(Hypothesis* hypothesis, bool* urgent) {
 Status BackEnd::SearchLoops(Update* update) {
   const int current = static_cast<int>(keyframes_.size()) - 1;
   const double now = keyframes_.back().travelled_m;
-  const std::vector<LoopClosure> closures = loop_closer_.Find(
-      keyframes_, poses_, current, travelled_since_closure_m(),
-      options_.loop.wide_search_every > 0 && current % options_.loop.wide_search_every == 0);
+  const bool sparse =
+      stats_.loops_added > 0 && travelled_since_closure_m() < options_.loop.sparse_search_within_m;
+  std::vector<LoopClosure> closures;
+  if (!sparse || current % options_.loop.sparse_search_every == 0)
+    closures = loop_closer_.Find(
+        keyframes_, poses_, current, travelled_since_closure_m(),
+        options_.loop.wide_search_every > 0 && current % options_.loop.wide_search_every == 0);
   stats_.search = loop_closer_.stats();
   // Forget closures too old to vouch for new ones; those never confirmed were inconsistent.
   bool urgent = false;
@@ -191,20 +198,26 @@ Status BackEnd::SearchLoops(Update* update) {
     recent_.push_back(hypothesis);
   }
   update->loops_added = stats_.loops_added - loops_before;
-  if (urgent || pending_loops_ >= options_.optimize_every_loops) {
-    if (Status s = Optimize(); !s.ok()) return s;
+  urgent_pending_ = urgent_pending_ || urgent;
+  const int keyframes = static_cast<int>(keyframes_.size());
+  const bool spaced = keyframes - keyframes_at_optimization_ >=
+                      options_.optimize_spacing * static_cast<double>(keyframes);
+  if (spaced && (urgent_pending_ || pending_loops_ >= options_.optimize_every_loops)) {
+    if (Status s = Optimize(options_.incremental_max_iterations); !s.ok()) return s;
     update->optimized = true;
   }
   return Status::Ok();
 }
 
-Status BackEnd::Optimize() {
+Status BackEnd::Optimize(int max_iterations) {
   pending_loops_ = 0;
+  urgent_pending_ = false;
+  keyframes_at_optimization_ = static_cast<int>(keyframes_.size());
   // Optimise, throw out the loop edges the result cannot explain, and optimise again
   // without them (at most a few rounds: each round only disables edges).
   for (int round = 0; round < 3; ++round) {
     PoseGraphSummary summary;
-    if (Status s = graph_.Optimize(&summary); !s.ok()) return s;
+    if (Status s = graph_.Optimize(&summary, max_iterations); !s.ok()) return s;
     ++stats_.optimizations;
     stats_.optimization_time_s += summary.time_s;
     stats_.max_optimization_time_s = std::max(stats_.max_optimization_time_s, summary.time_s);
@@ -265,8 +278,10 @@ Status BackEnd::Finish() {
   for (Hypothesis& hypothesis : recent_)
     if (Status s = ResolveLone(&hypothesis, &urgent); !s.ok()) return s;
   recent_.clear();
-  if (pending_loops_ == 0) return Status::Ok();
-  return Optimize();
+  // Once more to convergence, with no iteration cap, when the graph has loops at all:
+  // the optimisations during the run may have stopped at their cap.
+  if (stats_.loops_added == 0) return Status::Ok();
+  return Optimize(0);
 }
 
 }  // namespace hslam::backend

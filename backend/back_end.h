@@ -61,6 +61,15 @@ struct BackEndOptions {
   // loop edges (and at the end).
   double optimize_chi2 = 9.0;
   int optimize_every_loops = 25;
+  // After an optimisation the next one (urgent or not) waits for at least this share of
+  // the graph's keyframes to be added: a full optimisation costs in proportion to the
+  // graph, so spacing them in proportion keeps the cost per keyframe flat over a long run
+  // (0: no spacing).
+  double optimize_spacing = 0.01;
+  // Iteration limit of the optimisations during the run (0: graph.max_iterations, which
+  // the final one in Finish always uses): the next one continues from where it stopped,
+  // and a graph torn between inconsistent closures otherwise takes 30-40 iterations.
+  int incremental_max_iterations = 10;
   // After an optimisation, loop edges whose chi-square still exceeds this are disabled as
   // false closures (3 degrees of freedom: 16.3 is the 99.9 % quantile).
   double reject_chi2 = 16.3;
@@ -103,7 +112,8 @@ class BackEnd {
   Status AddKeyframe(const LaserScan& scan, int scan_index, const Pose2& motion,
                      Update* update = nullptr);
 
-  // Optimises once more when loop edges were added since the last optimisation.
+  // Resolves the closures still waiting, then optimises to convergence (no iteration cap)
+  // when the graph has loop edges.
   Status Finish();
 
   // Adds a keyframe at `pose` with a given sequential edge from the previous keyframe
@@ -126,7 +136,7 @@ class BackEnd {
                  const PoseGraphEdge* sequential);
   PoseGraphEdge SequentialEdge(const LaserScan& scan, const Pose2& motion);
   Status SearchLoops(Update* update);
-  Status Optimize();
+  Status Optimize(int max_iterations);
   // A verified closure waiting for (or already with) a consistent partner.
   struct Hypothesis {
     LoopClosure closure;
@@ -152,6 +162,8 @@ class BackEnd {
   std::vector<int> sequential_edges_;  // per node: its incoming sequential edge (-1: none)
   std::vector<Hypothesis> recent_;     // closures within consistency_window_m of path
   int pending_loops_ = 0;
+  bool urgent_pending_ = false;        // a pending loop edge asked for an optimisation
+  int keyframes_at_optimization_ = 0;  // graph size at the last optimisation
   double last_closure_travel_m_ = 0.0;
   BackEndStats stats_;
 };

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <unordered_set>
 
 #include "core/resource_usage.h"
 #include "frontend/fastslam_runner.h"
@@ -32,19 +34,37 @@ bool HybridSlamOptions::IsValid(std::string* why) const {
   if (!laser_odometry.IsValid(&inner)) return fail("laser_odometry: " + inner);
   if (!back_end.IsValid(&inner)) return fail("backend: " + inner);
   if (!(feedback_min_shift_m >= 0.0 && feedback_min_shift_rad >= 0.0 &&
-        feedback_map_radius_m >= 0.0))
-    return fail("feedback shifts and map radius must be >= 0");
+        feedback_map_radius_m >= 0.0 && feedback_map_cell_m >= 0.0))
+    return fail("feedback shifts, map radius and map cell must be >= 0");
   return true;
 }
 
 mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
                                         const std::vector<Pose2>& poses,
                                         const mapping::OccupancyGridOptions& options,
-                                        const Eigen::Vector2d& center, double radius_m) {
+                                        const Eigen::Vector2d& center, double radius_m,
+                                        double cell_m) {
+  // Newest first, so that a cell keeps its newest keyframe; inserted oldest first.
+  std::vector<std::size_t> chosen;
+  std::unordered_set<std::int64_t> cells;
+  for (std::size_t k = keyframes.size(); k-- > 0;) {
+    const Eigen::Vector2d position = poses[k].translation();
+    if (radius_m > 0.0 && (position - center).norm() > radius_m) continue;
+    if (cell_m > 0.0) {
+      // Cell indices offset to stay positive within ±2^20 cells; quadrant in 0..3.
+      const auto index = [cell_m](double v) {
+        return static_cast<std::int64_t>(std::floor(v / cell_m)) + (std::int64_t{1} << 20);
+      };
+      const auto quadrant =
+          static_cast<std::int64_t>(std::floor((WrapAngle(poses[k].yaw) + M_PI) / (M_PI / 2))) & 3;
+      const std::int64_t key = (index(position.x()) << 23) | (index(position.y()) << 2) | quadrant;
+      if (!cells.insert(key).second) continue;
+    }
+    chosen.push_back(k);
+  }
   mapping::OccupancyGrid grid(options);
-  for (std::size_t i = 0; i < keyframes.size(); ++i)
-    if (radius_m <= 0.0 || (poses[i].translation() - center).norm() <= radius_m)
-      grid.InsertScan(*keyframes[i].scan, poses[i]);
+  for (auto it = chosen.rbegin(); it != chosen.rend(); ++it)
+    grid.InsertScan(*keyframes[*it].scan, poses[*it]);
   return grid;
 }
 
@@ -136,7 +156,8 @@ class Pipeline {
     const Pose2 T_new_old = corrected * keyframe_pose_.Inverse();
     filter->Reanchor(T_new_old,
                      BuildKeyframeMap(back_end.keyframes(), back_end.poses(), options_.filter.grid,
-                                      corrected.translation(), options_.feedback_map_radius_m));
+                                      corrected.translation(), options_.feedback_map_radius_m,
+                                      options_.feedback_map_cell_m));
     update_pose_ = T_new_old * update_pose_;
     keyframe_pose_ = corrected;
     ++run_->reanchors;
@@ -168,6 +189,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
   run->scan_ms.clear();
   run->reanchors = 0;
   run->reanchor_time_s = 0.0;
+  run->finish_time_s = 0.0;
   Pipeline pipeline(options, run);
   const frontend::AfterScanHook hook = [&pipeline](int scan_number, const LaserScan& scan,
                                                    const frontend::FastSlamInput& input) {
@@ -180,7 +202,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
   const Stopwatch finish;
   if (Status s = run->back_end->Finish(); !s.ok()) return s;
   run->trajectory = pipeline.Place();
-  if (!run->scan_ms.empty()) run->scan_ms.back() += finish.ElapsedMs();
+  run->finish_time_s = finish.ElapsedSeconds();
   return Status::Ok();
 }
 

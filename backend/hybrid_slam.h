@@ -41,6 +41,10 @@ struct HybridSlamOptions {
   // (metres; 0: all): the filter only ever matches near the robot, and the rebuild then
   // costs the same after an hour as after a minute (the final map holds every scan).
   double feedback_map_radius_m = 40.0;
+  // Of those, only the newest keyframe in each cell of this size (metres) and heading
+  // quadrant (0: every keyframe): a place driven through for the tenth time costs the
+  // rebuild no more than one driven through once.
+  double feedback_map_cell_m = 1.0;
 
   bool IsValid(std::string* why) const;
 };
@@ -57,6 +61,9 @@ struct HybridSlamRun {
   Trajectory trajectory;
   // Milliseconds per scan, front end and back end together.
   std::vector<double> scan_ms;
+  // The back end's last optimisation and the placing of every scan after the last scan
+  // (seconds): once per run, so not in scan_ms.
+  double finish_time_s = 0.0;
   // Times the filter was moved into the corrected frame.
   int reanchors = 0;
   double reanchor_time_s = 0.0;
@@ -80,12 +87,13 @@ Trajectory PlaceScans(const std::vector<Keyframe>& keyframes, const std::vector<
                       const std::vector<Pose2>& relative_to_keyframe);
 
 // A grid of the keyframe scans at their poses (the filter's map after a correction); with
-// a radius, only of the keyframes within it of `center`.
+// a radius, only of the keyframes within it of `center`; with a cell size, only of the
+// newest keyframe per cell and heading quadrant.
 mapping::OccupancyGrid BuildKeyframeMap(const std::vector<Keyframe>& keyframes,
                                         const std::vector<Pose2>& poses,
                                         const mapping::OccupancyGridOptions& options,
                                         const Eigen::Vector2d& center = Eigen::Vector2d::Zero(),
-                                        double radius_m = 0.0);
+                                        double radius_m = 0.0, double cell_m = 0.0);
 
 }  // namespace hslam::backend
 

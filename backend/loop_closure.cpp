@@ -29,6 +29,8 @@ bool LoopClosureOptions::IsValid(std::string* why) const {
         max_search_radius_m >= search_radius_m))
     return fail("search radius: search_radius_m > 0, per_m >= 0, max >= search_radius_m");
   if (!(wide_search_every >= 0)) return fail("wide_search_every must be >= 0");
+  if (!(sparse_search_within_m >= 0.0 && sparse_search_every >= 1))
+    return fail("sparse_search_within_m must be >= 0 and sparse_search_every >= 1");
   if (!(max_candidates >= 0 && candidate_spacing_m >= 0.0))
     return fail("max_candidates and candidate_spacing_m must be >= 0");
   if (!(submap_travel_m > 0.0 && max_submap_keyframes >= 1))
@@ -37,6 +39,7 @@ bool LoopClosureOptions::IsValid(std::string* why) const {
     return fail("submap_resolution_m must be in [0.01, 1]");
   if (!(submap_max_range_m > 0.0)) return fail("submap_max_range_m must be > 0");
   if (!(cached_submaps >= 1)) return fail("cached_submaps must be >= 1");
+  if (!(submap_stride >= 1 && submap_stride <= 1000)) return fail("submap_stride 1..1000");
   if (!narrow_search.IsValid(&inner)) return fail("narrow_search: " + inner);
   if (!wide_search.IsValid(&inner)) return fail("wide_search: " + inner);
   if (!correlation_grid.IsValid(&inner)) return fail("correlation_grid: " + inner);
@@ -185,8 +188,16 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
   const double radius =
       force_wide ? options_.max_search_radius_m : SearchRadius(travelled_since_closure_m);
   const bool wide = force_wide || radius > options_.narrow_search.linear_window_m;
-  for (const int j : Candidates(keyframes, poses, current, radius)) {
+  // The wide search, after drift, verifies against the candidate's own submap: centred
+  // up to two keyframes off, its closures come out up to 0.8 degrees wrong in the tests.
+  const int stride = wide ? 1 : options_.submap_stride;
+  for (const int candidate : Candidates(keyframes, poses, current, radius)) {
     ++stats_.candidates;
+    // The stride's keyframe nearest the candidate, unless that is too recent.
+    int j = (candidate + stride / 2) / stride * stride;
+    if (j >= current ||
+        keyframes[current].travelled_m - keyframes[j].travelled_m < options_.min_travel_m)
+      j = candidate / stride * stride;
     const Submap& submap = SubmapAt(keyframes, poses, j, wide);
     LoopClosure closure;
     if (!Verify(submap, keyframes[current], poses[j].Inverse() * poses[current], wide, &closure))

@@ -37,6 +37,11 @@ struct LoopClosureOptions {
   // max_search_radius_m, whatever the drift since the last closure: that estimate says
   // nothing about the drift relative to a region last seen long ago (0: never).
   int wide_search_every = 4;
+  // While the last accepted closure is less than this much path back (metres), only every
+  // sparse_search_every-th keyframe is searched: re-driving a mapped stretch, a closure
+  // every keyframe adds little but cost (Cartographer samples its constraints likewise).
+  double sparse_search_within_m = 3.0;
+  int sparse_search_every = 2;
   // At most this many candidates are verified per keyframe, nearest first, from submaps at
   // least this far apart along the path (metres).
   int max_candidates = 2;
@@ -45,13 +50,18 @@ struct LoopClosureOptions {
   // at most max_submap_keyframes of them (nearest in path first).
   double submap_travel_m = 3.0;
   int max_submap_keyframes = 13;
+  // The narrow search's submaps are centred on keyframes whose id is a multiple of this
+  // (the one nearest the candidate that is still min_travel_m back): the candidates of
+  // consecutive keyframes are consecutive old keyframes, and they then share a cached
+  // submap (1: one submap per candidate). The wide search uses the candidate's own.
+  int submap_stride = 4;
   // Cell size and insertion range of the submaps; submaps are cached (LRU) this many.
   double submap_resolution_m = 0.05;
   double submap_max_range_m = 15.0;
   int cached_submaps = 8;
   // Searches: the narrow one while the search radius is at most its linear window, the
   // wide one (metres of drift, ±30°) beyond.
-  CorrelativeScanMatcherOptions narrow_search{1.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
+  CorrelativeScanMatcherOptions narrow_search{2.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
   CorrelativeScanMatcherOptions wide_search{5.0, M_PI / 6.0, 10.0, 400, 20, 7, 0.66};
   CorrelationGridOptions correlation_grid;
   // Fine step: Gauss-Newton on the submap's distance map from the lattice match. A

@@ -268,7 +268,7 @@ void PoseGraph2D::AddResidual(EdgeState* edge) {
       edge->from->xy, &edge->from->yaw, edge->to->xy, &edge->to->yaw);
 }
 
-Status PoseGraph2D::Optimize(PoseGraphSummary* summary) {
+Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
   PoseGraphSummary result;
   if (problem_->NumResidualBlocks() == 0) {
     result.converged = true;
@@ -277,7 +277,9 @@ Status PoseGraph2D::Optimize(PoseGraphSummary* summary) {
     return Status::Ok();
   }
   ceres::Solver::Summary ceres_summary;
-  ceres::Solve(SolverOptions(options_), problem_.get(), &ceres_summary);
+  ceres::Solver::Options solver = SolverOptions(options_);
+  if (max_iterations > 0) solver.max_num_iterations = max_iterations;
+  ceres::Solve(solver, problem_.get(), &ceres_summary);
   if (ceres_summary.termination_type == ceres::FAILURE || !ceres_summary.IsSolutionUsable())
     return Status::Internal("pose graph optimisation failed: " + ceres_summary.message);
   result.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;

@@ -107,7 +107,8 @@ class PoseGraph2D {
   // and keeps the result as the current poses. With no enabled edge it does nothing
   // (converged, 0 iterations). Internal when Ceres fails (e.g. the linear solver); the
   // iteration limit is not a failure (summary->converged is false). `summary` may be null.
-  Status Optimize(PoseGraphSummary* summary = nullptr);
+  // max_iterations > 0 overrides the options' iteration limit for this call.
+  Status Optimize(PoseGraphSummary* summary = nullptr, int max_iterations = 0);
 
   // Takes an edge out of (or back into) the optimisation, e.g. a loop closure rejected
   // after an optimisation by its EdgeResidualChi2. The edge keeps its index. Aborts on an

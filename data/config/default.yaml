@@ -263,6 +263,10 @@ backend:
   optimize_chi2: 9.0
   # ... otherwise the graph is optimised every this many loop edges (and at the end).
   optimize_every_loops: 25
+  # Optimisations wait for this share of the graph's keyframes to be added (0: none).
+  optimize_spacing: 0.01
+  # Iteration limit of the optimisations during the run (0: graph.max_iterations).
+  incremental_max_iterations: 10
   # After optimising, loop edges with a chi-square above this are disabled (3 dof).
   reject_chi2: 16.3
   # Sequential edges and in-between scans: the best particle's motion or the laser track.
@@ -273,8 +277,10 @@ backend:
   feedback_min_shift_m: 0.02
   # ... or turned this much.
   feedback_min_shift_rad: 0.01
-  # The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all).
+  # The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all) ...
   feedback_map_radius_m: 40.0
+  # ... the newest per cell of this size and heading quadrant (metres; 0: all of them).
+  feedback_map_cell_m: 1.0
   # Loop-closure search: candidates near the estimate, verified against submaps.
   loop:
     # Candidates: keyframes the robot left at least this far of path ago (metres) ...
@@ -287,6 +293,10 @@ backend:
     max_search_radius_m: 6.0
     # Every this many keyframes the wide search covers all of max_search_radius_m (0: never).
     wide_search_every: 4
+    # While the last closure is less than this much path back (metres) ...
+    sparse_search_within_m: 3.0
+    # ... only every this-many-th keyframe is searched for closures.
+    sparse_search_every: 2
     # At most this many candidates per keyframe, nearest first ...
     max_candidates: 2
     # ... from submaps at least this far apart along the path (metres).
@@ -295,6 +305,8 @@ backend:
     submap_travel_m: 3.0
     # ... at most this many of them.
     max_submap_keyframes: 13
+    # Narrow-search submaps are centred on keyframes with ids a multiple of this.
+    submap_stride: 4
     # Submap cell size (metres).
     submap_resolution_m: 0.05
     # Submap insertion range (metres).
@@ -314,7 +326,7 @@ backend:
     # Branch-and-bound search while the search radius fits its window.
     narrow_search:
       # Translations searched: +- this around the estimate in x and y (metres).
-      linear_window_m: 1.0
+      linear_window_m: 2.0
       # Rotations searched: +- this around the estimate's heading (radians).
       angular_window_rad: 0.17453292519943295
       # Hits farther than this are not used (metres).

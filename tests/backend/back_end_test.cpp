@@ -88,6 +88,49 @@ TEST(BackEndTest, KeepsOnlyRightLoopsAndRemovesTheDrift) {
   EXPECT_GT(stats.optimizations, 0);
 }
 
+// Runs the biased drive; returns the keyframe ids after which AddKeyframe optimised.
+std::vector<int> RunDrive(const BackEndOptions& options, BackEnd* back_end) {
+  const Drive drive = BiasedDrive();
+  std::vector<int> optimized_at;
+  for (std::size_t i = 0; i < drive.keyframes.size(); ++i) {
+    BackEnd::Update update;
+    EXPECT_TRUE(back_end
+                    ->AddKeyframe(*drive.keyframes[i].scan, drive.keyframes[i].scan_index,
+                                  drive.measured[i], &update)
+                    .ok());
+    if (update.optimized) optimized_at.push_back(static_cast<int>(i));
+  }
+  EXPECT_TRUE(back_end->Finish().ok());
+  EXPECT_LT(MeanError(back_end->poses(), drive.truth), 0.35) << options.optimize_spacing;
+  return optimized_at;
+}
+
+TEST(BackEndTest, OptimisationsAreSpacedInProportionToTheGraph) {
+  BackEndOptions spaced;
+  spaced.optimize_spacing = 0.2;
+  BackEnd a(spaced);
+  const std::vector<int> at = RunDrive(spaced, &a);
+  ASSERT_GE(at.size(), 2u);
+  for (std::size_t i = 1; i < at.size(); ++i)
+    EXPECT_GE(at[i] - at[i - 1], 0.2 * (at[i] + 1)) << at[i - 1] << " then " << at[i];
+  BackEndOptions unspaced;
+  unspaced.optimize_spacing = 0.0;
+  BackEnd b(unspaced);
+  EXPECT_GT(RunDrive(unspaced, &b).size(), at.size());
+}
+
+TEST(BackEndTest, SearchesEveryOtherKeyframeRightAfterAClosure) {
+  BackEndOptions sparse;
+  BackEnd a(sparse);
+  RunDrive(sparse, &a);
+  BackEndOptions dense;
+  dense.loop.sparse_search_every = 1;
+  BackEnd b(dense);
+  RunDrive(dense, &b);
+  EXPECT_GT(a.stats().loops_added, 15);
+  EXPECT_LT(a.stats().search.candidates, 0.85 * b.stats().search.candidates);
+}
+
 TEST(BackEndTest, ReplayedEdgesMustJoinConsecutiveKeyframes) {
   const Drive drive = BiasedDrive();
   BackEnd back_end{BackEndOptions{}};
@@ -119,6 +162,14 @@ TEST(BackEndOptionsTest, InvalidOptionsNameTheField) {
   options.loop.max_candidates = -1;
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_NE(why.find("loop: max_candidates"), std::string::npos) << why;
+  options = BackEndOptions();
+  options.optimize_spacing = 1.5;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("optimize_spacing"), std::string::npos) << why;
+  options = BackEndOptions();
+  options.loop.sparse_search_every = 0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("sparse_search_every"), std::string::npos) << why;
 }
 
 }  // namespace

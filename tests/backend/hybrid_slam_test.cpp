@@ -11,6 +11,7 @@
 #include "core/odometry_interpolation.h"
 #include "core/simulator.h"
 #include "evaluation/trajectory_metrics.h"
+#include "tests/backend/office_keyframes.h"
 
 namespace hslam::backend {
 namespace {
@@ -103,6 +104,43 @@ TEST(PlaceScansTest, ScansFollowTheCorrectionsOfTheirKeyframes) {
   EXPECT_DOUBLE_EQ(placed[3].time_s, 3.0);
 }
 
+// Cell-for-cell equality of two grids over the union of their known cells.
+bool SameGrid(const mapping::OccupancyGrid& a, const mapping::OccupancyGrid& b) {
+  if (!a.KnownBounds() || !b.KnownBounds()) return !a.KnownBounds() && !b.KnownBounds();
+  const mapping::CellBox& ba = *a.KnownBounds();
+  const mapping::CellBox& bb = *b.KnownBounds();
+  for (int y = std::min(ba.min.y, bb.min.y); y <= std::max(ba.max.y, bb.max.y); ++y)
+    for (int x = std::min(ba.min.x, bb.min.x); x <= std::max(ba.max.x, bb.max.x); ++x)
+      if (a.ValueAt({x, y}) != b.ValueAt({x, y})) return false;
+  return true;
+}
+
+TEST(BuildKeyframeMapTest, ADrivenAgainPlaceCostsNoMoreKeyframes) {
+  std::vector<Keyframe> once;
+  std::vector<Pose2> poses;
+  OfficeKeyframes(&once, &poses);
+  once.resize(60);
+  poses.resize(60);
+  // The same stretch driven twice: with cells, the second drive's keyframes replace the
+  // first's, so the map is the one of a single drive; without, every scan counts twice.
+  std::vector<Keyframe> twice = once;
+  twice.insert(twice.end(), once.begin(), once.end());
+  std::vector<Pose2> twice_poses = poses;
+  twice_poses.insert(twice_poses.end(), poses.begin(), poses.end());
+  const mapping::OccupancyGridOptions grid;
+  const Eigen::Vector2d center = poses.back().translation();
+  EXPECT_TRUE(SameGrid(BuildKeyframeMap(twice, twice_poses, grid, center, 40.0, 1.0),
+                       BuildKeyframeMap(once, poses, grid, center, 40.0, 1.0)));
+  EXPECT_FALSE(SameGrid(BuildKeyframeMap(twice, twice_poses, grid, center, 40.0, 0.0),
+                        BuildKeyframeMap(once, poses, grid, center, 40.0, 0.0)));
+  // Cells thin out keyframes 0.5 m apart, but not all of them; a radius drops far ones.
+  EXPECT_FALSE(SameGrid(BuildKeyframeMap(once, poses, grid, center, 40.0, 1.0),
+                        BuildKeyframeMap(once, poses, grid, center, 40.0, 0.0)));
+  EXPECT_FALSE(SameGrid(BuildKeyframeMap(once, poses, grid, center, 1.0, 0.0),
+                        BuildKeyframeMap(once, poses, grid, center, 40.0, 0.0)));
+  EXPECT_TRUE(BuildKeyframeMap(once, poses, grid, center, 1.0, 1.0).KnownBounds().has_value());
+}
+
 TEST(HybridSlamOptionsTest, InvalidOptionsNameTheSection) {
   HybridSlamOptions options;
   std::string why;
@@ -114,6 +152,10 @@ TEST(HybridSlamOptionsTest, InvalidOptionsNameTheSection) {
   options.back_end.loop.min_inlier_fraction = 1.5;
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_NE(why.find("min_inlier_fraction"), std::string::npos) << why;
+  options = HybridSlamOptions();
+  options.feedback_map_cell_m = -1.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("map cell"), std::string::npos) << why;
 }
 
 }  // namespace

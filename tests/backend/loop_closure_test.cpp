@@ -65,6 +65,48 @@ TEST(LoopCloserTest, MeasuresTheTrueRelativePoseThroughMetresOfDrift) {
   EXPECT_GE(closer.stats().candidates, closer.stats().matched);
 }
 
+TEST(LoopCloserTest, ConsecutiveKeyframesShareSubmaps) {
+  std::vector<Keyframe> all;
+  std::vector<Pose2> truth;
+  OfficeKeyframes(&all, &truth);
+  struct Outcome {
+    LoopClosureStats stats;
+    int right = 0;
+  };
+  // Every keyframe of the drive in turn, at the true poses.
+  const auto run = [&](int stride) {
+    LoopClosureOptions options;
+    options.submap_stride = stride;
+    LoopCloser closer(options);
+    Outcome outcome;
+    for (int k = 1; k < static_cast<int>(all.size()); ++k) {
+      const std::vector<Keyframe> keyframes(all.begin(), all.begin() + k + 1);
+      const std::vector<Pose2> poses(truth.begin(), truth.begin() + k + 1);
+      for (const LoopClosure& closure : closer.Find(keyframes, poses, k, 0.0)) {
+        EXPECT_EQ(closure.edge.from % stride, 0) << closure.edge.from;
+        const Pose2 error =
+            (truth[closure.edge.from].Inverse() * truth[k]).Inverse() * closure.edge.T_from_to;
+        outcome.right += error.Norm() < 0.05 && std::abs(error.yaw) < 0.5 * kDegree ? 1 : 0;
+      }
+    }
+    outcome.stats = closer.stats();
+    return outcome;
+  };
+  const Outcome shared = run(4);
+  const Outcome own = run(1);
+  std::printf("stride 4: %lld candidates, %lld submaps, %d right; stride 1: %lld, %lld, %d\n",
+              static_cast<long long>(shared.stats.candidates),
+              static_cast<long long>(shared.stats.submaps_built), shared.right,
+              static_cast<long long>(own.stats.candidates),
+              static_cast<long long>(own.stats.submaps_built), own.right);
+  // Neighbouring keyframes reuse the cached submaps (a third as many built here) and
+  // nearly as many closures come out right (16 of 19 here: a keyframe up to two keyframes
+  // off the submap's centre sees less of it).
+  EXPECT_LT(shared.stats.submaps_built, 0.5 * own.stats.submaps_built);
+  EXPECT_GT(own.right, 15);
+  EXPECT_GE(shared.right, 0.8 * own.right);
+}
+
 TEST(LoopCloserTest, FindsNothingWithoutAnOldKeyframeNearby) {
   std::vector<Keyframe> all;
   std::vector<Pose2> truth;
