@@ -143,11 +143,18 @@ FastSlam::FastSlam(const FastSlamOptions& options)
 
 std::mt19937_64 FastSlam::ParticleRng(int particle) const {
   // One stream per (seed, update, particle): results do not depend on the order in which
-  // particles are processed, hence not on the thread count.
-  std::seed_seq seq{
-      static_cast<std::uint32_t>(options_.seed), static_cast<std::uint32_t>(options_.seed >> 32),
-      static_cast<std::uint32_t>(stats_.updates), static_cast<std::uint32_t>(particle)};
-  return std::mt19937_64(seq);
+  // particles are processed, hence not on the thread count. The three are mixed into one
+  // 64-bit seed (SplitMix64's finaliser after each): std::seed_seq would cost 5 us per
+  // particle and update, 9 % of a hybrid run.
+  const auto mix = [](std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  };
+  std::uint64_t key = mix(static_cast<std::uint64_t>(options_.seed) + 0x9e3779b97f4a7c15ULL);
+  key = mix(key ^ static_cast<std::uint64_t>(stats_.updates));
+  key = mix(key ^ (static_cast<std::uint64_t>(particle) << 32));
+  return std::mt19937_64(key);
 }
 
 void FastSlam::AddScan(const LaserScan& scan, const FastSlamInput& input) {
