@@ -364,6 +364,10 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
       "The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all) ...");
   Number("feedback_map_cell_m", &hybrid->feedback_map_cell_m,
          "... the newest per cell of this size and heading quadrant (metres; 0: all of them).");
+  Boolean("scan_alignment", &hybrid->alignment.enabled,
+          "At the end, refine each placed scan against the scans just before and after it ...");
+  Integer("scan_alignment_window", &hybrid->alignment.window_scans,
+          "... this many on each side.");
   Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
   backend::LoopClosureOptions* l = &o->loop;
   Number("min_travel_m", &l->min_travel_m,

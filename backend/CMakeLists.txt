@@ -4,6 +4,7 @@ add_library(hslam_backend
   loop_closure.cpp
   back_end.cpp
   hybrid_slam.cpp
+  scan_alignment.cpp
 )
 target_include_directories(hslam_backend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_backend PUBLIC hslam_core hslam_mapping hslam_frontend Ceres::ceres)

@@ -33,6 +33,7 @@ bool HybridSlamOptions::IsValid(std::string* why) const {
   if (!filter.IsValid(&inner)) return fail("frontend: " + inner);
   if (!laser_odometry.IsValid(&inner)) return fail("laser_odometry: " + inner);
   if (!back_end.IsValid(&inner)) return fail("backend: " + inner);
+  if (!alignment.IsValid(&inner)) return fail("alignment: " + inner);
   if (!(feedback_min_shift_m >= 0.0 && feedback_min_shift_rad >= 0.0 &&
         feedback_map_radius_m >= 0.0 && feedback_map_cell_m >= 0.0))
     return fail("feedback shifts, map radius and map cell must be >= 0");
@@ -202,6 +203,11 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
   const Stopwatch finish;
   if (Status s = run->back_end->Finish(); !s.ok()) return s;
   run->trajectory = pipeline.Place();
+  if (options.alignment.enabled) {
+    std::vector<const LaserScan*> scans = log.ScansOf();
+    scans.resize(std::min(scans.size(), run->trajectory.size()));
+    AlignScansToNeighbours(scans, options.alignment, &run->trajectory);
+  }
   run->finish_time_s = finish.ElapsedSeconds();
   return Status::Ok();
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "backend/back_end.h"
+#include "backend/scan_alignment.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 #include "core/trajectory_io.h"
@@ -45,6 +46,8 @@ struct HybridSlamOptions {
   // quadrant (0: every keyframe): a place driven through for the tenth time costs the
   // rebuild no more than one driven through once.
   double feedback_map_cell_m = 1.0;
+  // The final pass that refines every placed scan against its neighbours.
+  ScanAlignmentOptions alignment;
 
   bool IsValid(std::string* why) const;
 };

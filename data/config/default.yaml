@@ -281,6 +281,10 @@ backend:
   feedback_map_radius_m: 40.0
   # ... the newest per cell of this size and heading quadrant (metres; 0: all of them).
   feedback_map_cell_m: 1.0
+  # At the end, refine each placed scan against the scans just before and after it ...
+  scan_alignment: true
+  # ... this many on each side.
+  scan_alignment_window: 10
   # Loop-closure search: candidates near the estimate, verified against submaps.
   loop:
     # Candidates: keyframes the robot left at least this far of path ago (metres) ...
