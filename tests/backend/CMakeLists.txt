@@ -4,4 +4,5 @@ hslam_add_test_suite(backend_tests
   loop_closure_test.cpp
   back_end_test.cpp
   hybrid_slam_test.cpp
+  scan_alignment_test.cpp
 )
