@@ -270,6 +270,9 @@ int RunMapCommand(int argc, char** argv) {
     report.method_counters.emplace_back("reanchors", hybrid.reanchors);
     report.method_counters.emplace_back("reanchor_s", hybrid.reanchor_time_s);
     report.method_counters.emplace_back("finish_s", hybrid.finish_time_s);
+    report.method_counters.emplace_back("scans_aligned", hybrid.alignment.aligned);
+    report.method_counters.emplace_back("scans_not_aligned", hybrid.alignment.rejected);
+    report.method_counters.emplace_back("alignment_s", hybrid.alignment.seconds);
   }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");

@@ -191,6 +191,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
   run->reanchors = 0;
   run->reanchor_time_s = 0.0;
   run->finish_time_s = 0.0;
+  run->alignment = ScanAlignmentStats{};
   Pipeline pipeline(options, run);
   const frontend::AfterScanHook hook = [&pipeline](int scan_number, const LaserScan& scan,
                                                    const frontend::FastSlamInput& input) {
@@ -206,7 +207,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
   if (options.alignment.enabled) {
     std::vector<const LaserScan*> scans = log.ScansOf();
     scans.resize(std::min(scans.size(), run->trajectory.size()));
-    AlignScansToNeighbours(scans, options.alignment, &run->trajectory);
+    AlignScansToNeighbours(scans, options.alignment, &run->trajectory, &run->alignment);
   }
   run->finish_time_s = finish.ElapsedSeconds();
   return Status::Ok();

@@ -67,6 +67,8 @@ struct HybridSlamRun {
   // The back end's last optimisation and the placing of every scan after the last scan
   // (seconds): once per run, so not in scan_ms.
   double finish_time_s = 0.0;
+  // What the final alignment pass did.
+  ScanAlignmentStats alignment;
   // Times the filter was moved into the corrected frame.
   int reanchors = 0;
   double reanchor_time_s = 0.0;

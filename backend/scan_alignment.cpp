@@ -215,8 +215,7 @@ bool ScanAlignmentOptions::IsValid(std::string* why) const {
   if (!(min_step_m > 0.0 && min_step_rad > 0.0)) return fail("min_step_* must be positive");
   if (!(huber_m > 0.0 && point_sigma_m > 0.0 && max_residual_m > 0.0))
     return fail("huber_m, point_sigma_m and max_residual_m must be positive");
-  if (!(prior_sigma_m > 0.0 && prior_sigma_rad > 0.0))
-    return fail("prior sigmas must be positive");
+  if (!(prior_sigma_m > 0.0 && prior_sigma_rad > 0.0)) return fail("prior sigmas must be positive");
   if (!(max_correction_m > 0.0 && max_correction_rad > 0.0))
     return fail("max corrections must be positive");
   if (!(min_inlier_share >= 0.0 && min_inlier_share <= 1.0))

@@ -34,8 +34,7 @@ Drive MakeDrive() {
     const Pose2 pose(1.5 + 0.1 * i, 2.0 + 0.05 * i, 0.4 + 0.01 * i);
     SimulateLaserScan(office.world, laser, pose, rng, &drive.scans[i]);
     drive.truth.push_back({0.1 * i, pose});
-    drive.noisy.push_back(
-        {0.1 * i, pose * Pose2(noise_m(rng), noise_m(rng), noise_rad(rng))});
+    drive.noisy.push_back({0.1 * i, pose * Pose2(noise_m(rng), noise_m(rng), noise_rad(rng))});
   }
   for (const LaserScan& scan : drive.scans) drive.scan_pointers.push_back(&scan);
   return drive;
