@@ -11,6 +11,8 @@ add_library(hslam_apps
   html_report.cpp
   evaluate_command.cpp
   compare_command.cpp
+  compare_runs.cpp
+  compare_outputs.cpp
   localize_command.cpp
   config.cpp
   config_command.cpp
