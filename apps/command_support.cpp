@@ -1,8 +1,15 @@
+#include <cstdio>
 #include <iostream>
 
 #include "apps/commands.h"
 
 namespace hslam::apps {
+
+std::string Num(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%g", value);
+  return buffer;
+}
 
 int ExitCodeFor(const Status& status) {
   if (status.ok()) return 0;

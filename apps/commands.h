@@ -24,6 +24,9 @@ int RunRefineCommand(int argc, char** argv);
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log);
 
+// A number in its shortest usual form ("0.05", "2691.4").
+std::string Num(double value);
+
 // Prints the status' reason on stderr and maps it to an exit code (0, 1 or 2).
 int ExitCodeFor(const Status& status);
 

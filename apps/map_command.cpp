@@ -38,13 +38,6 @@ constexpr const char* kSummary =
     "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
     "KEY=VALUE, then the flags below (--motion, --particles, ...), which win.";
 
-// A number in its shortest usual form ("0.05", "2691.4").
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
-  return buffer;
-}
-
 // The run's settings: defaults, then --config FILE, then each --set, then the explicit
 // flags, then each struct's IsValid. Fails (InvalidInput) with the reason.
 Status AssembleMapConfig(const ArgumentParser& parser, HslamConfig* config) {

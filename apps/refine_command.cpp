@@ -46,13 +46,6 @@ constexpr const char* kSummary =
     "but for what the earlier run fixed: keyframe thresholds, sequential edges and feedback;\n"
     "so do grid and reader. Missing or inconsistent run files are errors (exit code 2).";
 
-// A number in its shortest usual form ("0.05", "2691.4").
-std::string Num(double value) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%g", value);
-  return buffer;
-}
-
 // A time stamp as the TUM files write it.
 std::string Time(double time_s) {
   char buffer[32];

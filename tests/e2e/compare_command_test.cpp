@@ -55,14 +55,8 @@ std::string CorridorLog(int scans, bool with_odometry) {
     const std::string t = std::to_string(10.0 + 0.1 * i);
     if (with_odometry) text += "ODOM " + std::to_string(x) + " 2 0 0.5 0 0 " + t + " h " + t + "\n";
     text += "RAWLASER1 0 -1.5707963 3.1415926 0.0174533 30 0.01 0 181";
-    for (int b = 0; b <= 180; ++b) {
-      const double a = -M_PI / 2 + b * M_PI / 180;
-      double r = 50.0;
-      if (std::sin(a) > 1e-6) r = std::min(r, 2.0 / std::sin(a));
-      if (std::sin(a) < -1e-6) r = std::min(r, -2.0 / std::sin(a));
-      if (std::cos(a) > 1e-6) r = std::min(r, (10.0 - x) / std::cos(a));
-      text += " " + std::to_string(r);
-    }
+    for (int b = 0; b <= 180; ++b)
+      text += " " + std::to_string(testing::CorridorRange(x, -M_PI / 2 + b * M_PI / 180));
     text += " 0 " + t + " h " + t + "\n";
   }
   return text;

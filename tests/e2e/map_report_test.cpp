@@ -13,31 +13,10 @@
 namespace hslam {
 namespace {
 
+using testing::CorridorLog;
 using testing::ReadTextFile;
 using testing::RunHslam;
 using testing::TemporaryDirectory;
-
-// A robot driving along x through a 10 m x 4 m box, scanning its walls.
-std::string CorridorLog(int scans) {
-  std::string text;
-  for (int i = 0; i < scans; ++i) {
-    const double x = 1.0 + 0.05 * i;
-    const std::string t = std::to_string(10.0 + 0.1 * i);
-    const std::string pose = std::to_string(x) + " 2 0";
-    text += "ODOM " + pose + " 0.5 0 0 " + t + " h " + t + "\n";
-    text += "FLASER 181";
-    for (int b = 0; b <= 180; ++b) {
-      const double a = -M_PI / 2 + b * M_PI / 180;
-      double r = 50.0;
-      if (std::sin(a) > 1e-6) r = std::min(r, 2.0 / std::sin(a));
-      if (std::sin(a) < -1e-6) r = std::min(r, -2.0 / std::sin(a));
-      if (std::cos(a) > 1e-6) r = std::min(r, (10.0 - x) / std::cos(a));
-      text += " " + std::to_string(r);
-    }
-    text += " " + pose + " " + pose + " " + t + " h " + t + "\n";
-  }
-  return text;
-}
 
 // The integer after `"key": ` in report.json (its fixed layout); -1 when missing.
 int JsonInt(const std::string& json, const std::string& key) {

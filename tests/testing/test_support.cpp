@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -76,6 +77,29 @@ int RunHslam(const std::string& arguments, std::string* out, std::string* err) {
   return ::testing::AssertionFailure()
          << "pose " << actual << " vs expected " << expected << ": |dxy| = " << dxy << " m (tol "
          << xy_tol_m << "), |dyaw| = " << dyaw << " rad (tol " << yaw_tol_rad << ")";
+}
+
+double CorridorRange(double x, double angle) {
+  double r = 50.0;
+  if (std::sin(angle) > 1e-6) r = std::min(r, 2.0 / std::sin(angle));
+  if (std::sin(angle) < -1e-6) r = std::min(r, -2.0 / std::sin(angle));
+  if (std::cos(angle) > 1e-6) r = std::min(r, (10.0 - x) / std::cos(angle));
+  return r;
+}
+
+std::string CorridorLog(int scans) {
+  std::string text;
+  for (int i = 0; i < scans; ++i) {
+    const double x = 1.0 + 0.05 * i;
+    const std::string t = std::to_string(10.0 + 0.1 * i);
+    const std::string pose = std::to_string(x) + " 2 0";
+    text += "ODOM " + pose + " 0.5 0 0 " + t + " h " + t + "\n";
+    text += "FLASER 181";
+    for (int b = 0; b <= 180; ++b)
+      text += " " + std::to_string(CorridorRange(x, -M_PI / 2 + b * M_PI / 180));
+    text += " " + pose + " " + pose + " " + t + " h " + t + "\n";
+  }
+  return text;
 }
 
 }  // namespace hslam::testing

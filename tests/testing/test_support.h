@@ -41,6 +41,13 @@ class TemporaryDirectory {
 void WriteTextFile(const std::string& path, const std::string& content);
 std::string ReadTextFile(const std::string& path);
 
+// A robot driving along x (from x = 1 m, 5 cm a scan, 10 Hz from t = 10 s) through a
+// 10 m x 4 m box, scanning its walls: the range along `angle` from (x, 2) to the walls at
+// y = 0, y = 4 and x = 10 (50 m where none is hit), and a CARMEN log of such scans as
+// FLASER lines with ODOM.
+double CorridorRange(double x, double angle);
+std::string CorridorLog(int scans);
+
 // The built hslam binary, and a way to run it: returns the exit code, fills stdout/stderr.
 std::string HslamBinary();
 int RunHslam(const std::string& arguments, std::string* out = nullptr, std::string* err = nullptr);
