@@ -259,6 +259,26 @@ void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
          "Speed cap of the constant-velocity extrapolation (m/s).");
   Number("max_yaw_rate_radps", &o->max_yaw_rate_radps,
          "Turn-rate cap of the constant-velocity extrapolation (rad/s).");
+  Begin(
+      "calibration",
+      "Online wheel-odometry calibration against the matches: d' = s d, dtheta' = k dtheta + c d.");
+  frontend::OdometryCalibrationOptions* c = &o->calibration;
+  Boolean("enabled", &c->enabled,
+          "Fit s, k, c and correct the odometry before it seeds or fills in a match.");
+  Number("forgetting_m", &c->forgetting_m,
+         "Samples are forgotten over about this much path (metres) ...");
+  Number("prior_path_m2", &c->prior_path_m2,
+         "Identity prior on s and c: worth samples whose squared distances sum to this (m^2) ...");
+  Number("prior_turn_rad2", &c->prior_turn_rad2,
+         "... and on k: samples whose squared turns sum to this (rad^2).");
+  Number("max_scale_error", &c->max_scale_error, "|s - 1| and |k - 1| are clamped to this ...");
+  Number("max_turn_per_metre", &c->max_turn_per_metre, "... and |c| to this (rad/m).");
+  Number("outlier_m", &c->outlier_m,
+         "A sample no calibration within the bounds explains to this (metres) is ignored ...");
+  Number("outlier_rad", &c->outlier_rad, "... or to this (radians).");
+  Number("max_increment_m", &c->max_increment_m,
+         "Longer odometry steps between two scans are jumps, passed uncorrected (metres).");
+  End();
 }
 
 void Schema::AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o) {
@@ -274,7 +294,9 @@ void Schema::AddScanToMapMatcher(frontend::ScanToMapMatcherOptions* o) {
   Integer("max_points", &o->max_points,
           "At most this many end points of a scan are used (evenly spread over the hits).");
   Number("max_range_m", &o->max_range_m,
-         "Hits farther than this from the laser are not used (metres).");
+         "Hits farther than this from the laser are not used (metres) ...");
+  Number("range_margin_m", &o->range_margin_m,
+         "... nor within this of the scan's max range: those walls outrun the map (metres).");
   Integer("max_iterations", &o->max_iterations, "Gauss-Newton iterations at most ...");
   Number("min_step_m", &o->min_step_m, "... stopping at a step below this (metres) ...");
   Number("min_step_rad", &o->min_step_rad, "... and this (radians).");
@@ -366,8 +388,7 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
          "... the newest per cell of this size and heading quadrant (metres; 0: all of them).");
   Boolean("scan_alignment", &hybrid->alignment.enabled,
           "At the end, refine each placed scan against the scans just before and after it ...");
-  Integer("scan_alignment_window", &hybrid->alignment.window_scans,
-          "... this many on each side.");
+  Integer("scan_alignment_window", &hybrid->alignment.window_scans, "... this many on each side.");
   Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
   backend::LoopClosureOptions* l = &o->loop;
   Number("min_travel_m", &l->min_travel_m,

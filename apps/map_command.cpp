@@ -173,7 +173,7 @@ int RunMapCommand(int argc, char** argv) {
   progress.Info(MethodSettings(method, config));
   progress.Start();
   std::vector<double> method_ms;
-  frontend::LaserOdometryStats psm_stats;
+  frontend::LaserOdometryStats track_stats;
   std::unique_ptr<frontend::FastSlam> filter;
   backend::HybridSlamRun hybrid;
   Trajectory trajectory;
@@ -184,8 +184,9 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
   } else if (method == "frontend") {
     filter = std::make_unique<frontend::FastSlam>(filter_options);
-    if (Status s = frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
-                                         interrupt.flag(), progress.callback());
+    if (Status s =
+            frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
+                                  interrupt.flag(), progress.callback(), nullptr, &track_stats);
         !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = filter->BestTrajectory();
@@ -197,6 +198,7 @@ int RunMapCommand(int argc, char** argv) {
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = hybrid.trajectory;
     method_ms = hybrid.scan_ms;
+    track_stats = hybrid.track;
   } else {
     const bool use_odometry = motion == "odometry";
     if (use_odometry && log.odometry.empty())
@@ -204,8 +206,8 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
     frontend::LaserOdometryOptions options = config.laser_odometry;
     options.use_odometry = use_odometry;
-    trajectory = frontend::RunLaserOdometry(log, options, &psm_stats, &method_ms, interrupt.flag(),
-                                            progress.callback());
+    trajectory = frontend::RunLaserOdometry(log, options, &track_stats, &method_ms,
+                                            interrupt.flag(), progress.callback());
   }
   progress.Finish();
   progress.Info("placed " + std::to_string(trajectory.size()) + " scans after " +
@@ -236,12 +238,12 @@ int RunMapCommand(int argc, char** argv) {
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
   if (method == "psm") {
-    report.method_counters = {{"matched", psm_stats.matched},
-                              {"failed", psm_stats.failed},
-                              {"gated", psm_stats.gated},
-                              {"corridor_scans", psm_stats.corridor_scans},
-                              {"reference_updates", psm_stats.reference_updates},
-                              {"odometry_overruled", psm_stats.odometry_overruled}};
+    report.method_counters = {{"matched", track_stats.matched},
+                              {"failed", track_stats.failed},
+                              {"gated", track_stats.gated},
+                              {"corridor_scans", track_stats.corridor_scans},
+                              {"reference_updates", track_stats.reference_updates},
+                              {"odometry_overruled", track_stats.odometry_overruled}};
   }
   if (hybrid.filter != nullptr) filter = std::move(hybrid.filter);
   if (filter != nullptr) {
@@ -266,6 +268,14 @@ int RunMapCommand(int argc, char** argv) {
     report.method_counters.emplace_back("scans_aligned", hybrid.alignment.aligned);
     report.method_counters.emplace_back("scans_not_aligned", hybrid.alignment.rejected);
     report.method_counters.emplace_back("alignment_s", hybrid.alignment.seconds);
+  }
+  if (method != "odometry" && track_stats.scans > 0 && track_stats.calibration_samples > 0) {
+    report.method_counters.emplace_back("calibration_samples", track_stats.calibration_samples);
+    report.method_counters.emplace_back("calibration_outliers", track_stats.calibration_outliers);
+    report.method_counters.emplace_back("odometry_scale", track_stats.odometry_scale);
+    report.method_counters.emplace_back("odometry_turn_gain", track_stats.odometry_turn_gain);
+    report.method_counters.emplace_back("odometry_turn_per_metre",
+                                        track_stats.odometry_turn_per_metre);
   }
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string out = parser.Get("--out");

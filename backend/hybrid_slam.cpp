@@ -198,7 +198,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
     return pipeline.AfterScan(scan_number, scan, input);
   };
   if (Status s = frontend::RunFastSlam(log, options.laser_odometry, run->filter.get(),
-                                       &run->scan_ms, stop, progress, &hook);
+                                       &run->scan_ms, stop, progress, &hook, &run->track);
       !s.ok())
     return s;
   const Stopwatch finish;

@@ -69,6 +69,8 @@ struct HybridSlamRun {
   double finish_time_s = 0.0;
   // What the final alignment pass did.
   ScanAlignmentStats alignment;
+  // The laser-odometry track the filter predicted with (its odometry calibration).
+  frontend::LaserOdometryStats track;
   // Times the filter was moved into the corrected frame.
   int reanchors = 0;
   double reanchor_time_s = 0.0;

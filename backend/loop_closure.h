@@ -66,8 +66,10 @@ struct LoopClosureOptions {
   CorrelationGridOptions correlation_grid;
   // Fine step: Gauss-Newton on the submap's distance map from the lattice match. A
   // refinement that moves farther than this from the lattice pose is refused.
-  frontend::ScanToMapMatcherOptions refinement{300,  10.0, 15,  1e-4, 1e-4, 0.05,
-                                               0.05, 0.05, 0.3, 0.3,  0.15, 0.05};
+  // No range margin: the submap spans the candidate's neighbours, not just the scans
+  // before this one, so walls at the scan's max range do not outrun it.
+  frontend::ScanToMapMatcherOptions refinement{300,  10.0, 15,  1e-4, 1e-4, 0.05, 0.05,
+                                               0.05, 0.3,  0.3, 0.15, 0.05, 0.0};
   mapping::LocalDistanceMapOptions distance_map;
   double max_refinement_shift_m = 0.15;
   // At least this share of the refined scan's points must lie within the refinement's

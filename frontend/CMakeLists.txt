@@ -2,6 +2,7 @@ add_library(hslam_frontend
   psm_options.cpp
   polar_scan.cpp
   polar_scan_matcher.cpp
+  odometry_calibration.cpp
   laser_odometry.cpp
   motion_fusion.cpp
   motion_model.cpp

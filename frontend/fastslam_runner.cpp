@@ -18,7 +18,7 @@ int CountFrontScans(const SensorLog& log) {
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop,
                    const std::function<void(int done, int total)>* progress,
-                   const AfterScanHook* after_scan) {
+                   const AfterScanHook* after_scan, LaserOdometryStats* track_stats) {
   const MotionSource motion = filter->options().motion;
   const bool uses_imu = motion == MotionSource::kImuVelocity || motion == MotionSource::kImuPsm;
   if (motion == MotionSource::kOdometry && log.odometry.empty())
@@ -29,6 +29,9 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
   const Trajectory wheel = motion == MotionSource::kOdometry ? OdometryAtScans(log) : Trajectory{};
   LaserOdometryOptions lo_options = laser_odometry;
   lo_options.use_odometry = motion == MotionSource::kOdometry || motion == MotionSource::kImuPsm;
+  // The calibration models wheel encoders, not an integrated IMU.
+  lo_options.calibration.enabled =
+      lo_options.calibration.enabled && motion == MotionSource::kOdometry;
   LaserOdometry odometry(lo_options);
   ImuIntegrator imu;
   int updates_seen = 0;
@@ -65,6 +68,7 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
       default:
         input.track = odometry.Process(scan, input.odometry);
         input.psm = &odometry.last_match();
+        input.odometry = odometry.last_odometry();  // calibrated
         break;
     }
     filter->AddScan(scan, input);
@@ -73,6 +77,7 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
         return s;
     if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
     if (progress != nullptr) (*progress)(static_cast<int>(scan_number), total);
+    if (track_stats != nullptr) *track_stats = odometry.stats();
   }
   return Status::Ok();
 }

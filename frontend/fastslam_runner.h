@@ -27,7 +27,8 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
                    FastSlam* filter, std::vector<double>* scan_ms = nullptr,
                    const std::atomic<bool>* stop = nullptr,
                    const std::function<void(int done, int total)>* progress = nullptr,
-                   const AfterScanHook* after_scan = nullptr);
+                   const AfterScanHook* after_scan = nullptr,
+                   LaserOdometryStats* track_stats = nullptr);
 
 }  // namespace hslam::frontend
 

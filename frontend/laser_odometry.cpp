@@ -38,7 +38,7 @@ bool LaserOdometryOptions::IsValid(std::string* why) const {
     if (why) *why = "laser odometry: unconverged gate must be >= 0 and fit ratio positive";
     return false;
   }
-  return true;
+  return calibration.IsValid(why);
 }
 
 Eigen::Matrix3d LaserOdometry::GuessInformation(const Pose2& guess, bool from_odometry) const {
@@ -51,7 +51,7 @@ Eigen::Matrix3d LaserOdometry::GuessInformation(const Pose2& guess, bool from_od
 }
 
 LaserOdometry::LaserOdometry(const LaserOdometryOptions& options)
-    : options_(options), matcher_(options.psm) {
+    : options_(options), matcher_(options.psm), calibration_(options.calibration) {
   std::string why;
   if (!options_.IsValid(&why)) {
     std::fprintf(stderr, "LaserOdometry: invalid options: %s\n", why.c_str());
@@ -76,12 +76,15 @@ std::optional<Pose2> LaserOdometry::ConstantVelocityPose(double time_s) const {
 
 Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& odometry) {
   ++stats_.scans;
-  const std::optional<Pose2> odom = options_.use_odometry ? odometry : std::nullopt;
+  const std::optional<Pose2> raw = options_.use_odometry ? odometry : std::nullopt;
+  const std::optional<Pose2> odom =
+      raw ? std::optional<Pose2>(calibration_.Correct(*raw)) : std::nullopt;
   if (!has_reference_) {
     matcher_.Prepare(scan, &reference_);
     has_reference_ = true;
     reference_pose_ = odom.value_or(Pose2());
     reference_odometry_ = last_odometry_ = odom;
+    reference_raw_odometry_ = raw;
     last_pose_ = previous_pose_ = reference_pose_;
     last_time_s_ = previous_time_s_ = scan.time_s;
     poses_seen_ = 1;
@@ -179,12 +182,24 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     replace_reference = true;
   }
   if (replace_reference) {
+    // A converged match seeded by the odometry measures the odometry's bias over the
+    // reference interval (its long axis not in a corridor).
+    if (usable && !gated && last_match_.ok() && from_odometry && raw && reference_raw_odometry_) {
+      calibration_.Observe(Between(*reference_raw_odometry_, *raw), last_match_.T_ref_cur,
+                           !last_match_.corridor);
+    }
     std::swap(reference_, current_);
     reference_pose_ = pose;
     reference_odometry_ = odom;
+    reference_raw_odometry_ = raw;
     ++stats_.reference_updates;
   }
   last_odometry_ = odom;
+  stats_.calibration_samples = calibration_.samples();
+  stats_.calibration_outliers = calibration_.outliers();
+  stats_.odometry_scale = calibration_.scale();
+  stats_.odometry_turn_gain = calibration_.turn_gain();
+  stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
   previous_pose_ = last_pose_;
   previous_time_s_ = last_time_s_;
   last_pose_ = pose;

@@ -9,6 +9,7 @@
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 #include "core/trajectory_io.h"
+#include "frontend/odometry_calibration.h"
 #include "frontend/polar_scan_matcher.h"
 
 namespace hslam::frontend {
@@ -63,6 +64,9 @@ struct LaserOdometryOptions {
   // Caps of the constant-velocity extrapolation.
   double max_speed_mps = 2.0;
   double max_yaw_rate_radps = 3.0;
+  // Online calibration of the wheel odometry against the matches (its scale and turn bias),
+  // applied to the odometry before it seeds or fills in a match.
+  OdometryCalibrationOptions calibration;
   bool IsValid(std::string* why) const;
 };
 
@@ -76,6 +80,12 @@ struct LaserOdometryStats {
   int reference_updates = 0;
   int odometry_overruled = 0;  // scans placed by the constant-velocity match instead
   int corridor_scans = 0;
+  // The odometry calibration: samples used and rejected, and its final estimate.
+  int calibration_samples = 0;
+  int calibration_outliers = 0;
+  double odometry_scale = 1.0;
+  double odometry_turn_gain = 1.0;
+  double odometry_turn_per_metre = 0.0;
 };
 
 // Laser odometry by chained Polar Scan Matching: each scan is matched against a reference
@@ -93,6 +103,9 @@ class LaserOdometry {
 
   // The last match (against the current reference).
   const PsmResult& last_match() const { return last_match_; }
+  // The calibrated odometry pose of the last scan (nullopt without odometry): what a
+  // consumer of the same odometry (the particle filter's prediction) should use.
+  const std::optional<Pose2>& last_odometry() const { return last_odometry_; }
   const LaserOdometryStats& stats() const { return stats_; }
 
  private:
@@ -107,8 +120,10 @@ class LaserOdometry {
   PolarScan current_;
   bool has_reference_ = false;
   Pose2 reference_pose_;
-  std::optional<Pose2> reference_odometry_;
-  std::optional<Pose2> last_odometry_;  // the odometry given with the last scan
+  std::optional<Pose2> reference_odometry_;      // calibrated
+  std::optional<Pose2> reference_raw_odometry_;  // as given
+  std::optional<Pose2> last_odometry_;           // calibrated, of the last scan
+  OdometryCalibration calibration_;
   Pose2 last_pose_;
   Pose2 previous_pose_;
   double last_time_s_ = 0.0;

@@ -15,6 +15,8 @@ bool ScanToMapMatcherOptions::IsValid(std::string* why) const {
   };
   if (!(max_points >= 10 && max_points <= 100000)) return fail("max_points must be in [10, 1e5]");
   if (!(max_range_m > 0.0)) return fail("max_range_m must be positive");
+  if (!(range_margin_m >= 0.0) || !std::isfinite(range_margin_m))
+    return fail("range_margin_m must be finite and >= 0");
   if (!(max_iterations >= 0 && max_iterations <= 100))
     return fail("max_iterations must be in [0, 100]");
   if (!(min_step_m > 0.0 && min_step_rad > 0.0)) return fail("min_step_* must be positive");
@@ -39,15 +41,16 @@ ScanToMapMatcher::ScanToMapMatcher(const ScanToMapMatcherOptions& options) : opt
 void ScanToMapMatcher::SelectPoints(const LaserScan& scan, ScanPoints* out) const {
   out->points_robot.clear();
   out->laser_origin_robot = scan.T_robot_laser.translation();
+  const double max_range =
+      std::min(options_.max_range_m, scan.range_max_m - options_.range_margin_m);
   int hits = 0;
-  for (int i = 0; i < scan.size(); ++i)
-    hits += scan.IsHit(i) && scan.ranges_m[i] <= options_.max_range_m;
+  for (int i = 0; i < scan.size(); ++i) hits += scan.IsHit(i) && scan.ranges_m[i] <= max_range;
   if (hits == 0) return;
   // Every stride-th usable hit: an even spread keeps every wall of the scan in the fit.
   const int stride = (hits + options_.max_points - 1) / options_.max_points;
   int usable = 0;
   for (int i = 0; i < scan.size(); ++i) {
-    if (!(scan.IsHit(i) && scan.ranges_m[i] <= options_.max_range_m)) continue;
+    if (!(scan.IsHit(i) && scan.ranges_m[i] <= max_range)) continue;
     if (usable++ % stride != 0) continue;
     const double r = scan.ranges_m[i];
     const double b = scan.Bearing(i);

@@ -21,7 +21,7 @@ namespace hslam::frontend {
 struct ScanToMapMatcherOptions {
   // At most this many end points of a scan are used (evenly spread over the hits).
   int max_points = 120;
-  // Hits farther than this from the laser are not used (metres).
+  // Hits farther than this from the laser are not used (metres; see range_margin_m).
   double max_range_m = 9.0;
   // Gauss-Newton iterations and the step below which it stops.
   int max_iterations = 8;
@@ -43,6 +43,12 @@ struct ScanToMapMatcherOptions {
   // Standard deviation of one point's distance to the map (metres), tempered for beams
   // not being independent: it weighs the map against a prior.
   double map_sigma_m = 0.05;
+  // Hits within this of the scan's own max range are not used either: a wall seen that far
+  // lies partly beyond what the map has seen (the earlier scans' reach), and its points
+  // there pull the pose back toward the wall's known end. Along a corridor that shortens
+  // every update: with the simulated 8 m LMS200 the front end mapped corridor-loop's
+  // south corridor 5 % short without this margin.
+  double range_margin_m = 1.0;
 
   bool IsValid(std::string* why) const;
 };

@@ -81,6 +81,26 @@ laser_odometry:
   max_speed_mps: 2.0
   # Turn-rate cap of the constant-velocity extrapolation (rad/s).
   max_yaw_rate_radps: 3.0
+  # Online wheel-odometry calibration against the matches: d' = s d, dtheta' = k dtheta + c d.
+  calibration:
+    # Fit s, k, c and correct the odometry before it seeds or fills in a match.
+    enabled: true
+    # Samples are forgotten over about this much path (metres) ...
+    forgetting_m: 100.0
+    # Identity prior on s and c: worth samples whose squared distances sum to this (m^2) ...
+    prior_path_m2: 0.5
+    # ... and on k: samples whose squared turns sum to this (rad^2).
+    prior_turn_rad2: 0.1
+    # |s - 1| and |k - 1| are clamped to this ...
+    max_scale_error: 0.2
+    # ... and |c| to this (rad/m).
+    max_turn_per_metre: 0.5
+    # A sample no calibration within the bounds explains to this (metres) is ignored ...
+    outlier_m: 0.1
+    # ... or to this (radians).
+    outlier_rad: 0.1
+    # Longer odometry steps between two scans are jumps, passed uncorrected (metres).
+    max_increment_m: 1.0
 
 # The FastSLAM particle filter of --method frontend (the first paper).
 frontend:
@@ -188,8 +208,10 @@ frontend:
   matcher:
     # At most this many end points of a scan are used (evenly spread over the hits).
     max_points: 120
-    # Hits farther than this from the laser are not used (metres).
+    # Hits farther than this from the laser are not used (metres) ...
     max_range_m: 9.0
+    # ... nor within this of the scan's max range: those walls outrun the map (metres).
+    range_margin_m: 1.0
     # Gauss-Newton iterations at most ...
     max_iterations: 8
     # ... stopping at a step below this (metres) ...
@@ -369,8 +391,10 @@ backend:
     refinement:
       # At most this many end points of a scan are used (evenly spread over the hits).
       max_points: 300
-      # Hits farther than this from the laser are not used (metres).
+      # Hits farther than this from the laser are not used (metres) ...
       max_range_m: 10.0
+      # ... nor within this of the scan's max range: those walls outrun the map (metres).
+      range_margin_m: 0.0
       # Gauss-Newton iterations at most ...
       max_iterations: 15
       # ... stopping at a step below this (metres) ...

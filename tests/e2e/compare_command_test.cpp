@@ -18,21 +18,10 @@
 namespace hslam {
 namespace {
 
+using testing::JsonNumber;
 using testing::ReadTextFile;
 using testing::RunHslam;
 using testing::TemporaryDirectory;
-
-// The number after `"key": ` following each of `path`'s keys in turn, searching from
-// `from` (enough for the fixed layouts hslam writes); NaN when a key is missing.
-double JsonNumber(const std::string& json, const std::vector<std::string>& path, size_t from = 0) {
-  size_t at = from;
-  for (const std::string& key : path) {
-    at = json.find("\"" + key + "\":", at);
-    if (at == std::string::npos) return std::nan("");
-    at += key.size() + 3;
-  }
-  return std::strtod(json.c_str() + at, nullptr);
-}
 
 // Where the entry of run `name` starts in table.json.
 size_t RunEntry(const std::string& table, const std::string& name) {

@@ -13,23 +13,12 @@
 namespace hslam {
 namespace {
 
+using ::hslam::testing::JsonNumber;
 using ::hslam::testing::RunHslam;
 using ::hslam::testing::TemporaryDirectory;
 using ::hslam::testing::WriteTextFile;
 
 constexpr double kDegToRad = M_PI / 180.0;
-
-// The number after `"key": ` following each of `path`'s keys in turn in a JSON document
-// (enough for the fixed layout `hslam evaluate --json` writes); NaN when a key is missing.
-double JsonNumber(const std::string& json, const std::vector<std::string>& path) {
-  size_t at = 0;
-  for (const std::string& key : path) {
-    at = json.find("\"" + key + "\":", at);
-    if (at == std::string::npos) return std::nan("");
-    at += key.size() + 3;
-  }
-  return std::strtod(json.c_str() + at, nullptr);
-}
 
 class EvaluateCommandTest : public ::testing::Test {
  protected:

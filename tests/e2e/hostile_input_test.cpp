@@ -17,6 +17,7 @@
 namespace hslam {
 namespace {
 
+using testing::JsonNumber;
 using testing::RunHslam;
 using testing::TemporaryDirectory;
 
@@ -33,11 +34,6 @@ SensorLog ShortOffice() {
   log.imu.clear();
   log.BuildEventStream();
   return log;
-}
-
-double JsonNumber(const std::string& json, const std::string& key) {
-  const size_t at = json.find("\"" + key + "\": ");
-  return at == std::string::npos ? std::nan("") : std::stod(json.substr(at + key.size() + 4));
 }
 
 // Runs `hslam map` with the frontend; returns the exit code and fills the run's report.
@@ -84,7 +80,7 @@ TEST(HostileInputTest, TimeStampsGoingBackwardsAreSortedAndCounted) {
   const std::string report = testing::ReadTextFile(dir.File("run/report.json"));
   EXPECT_NE(err.find("time stamps going backwards were put in time order"), std::string::npos)
       << err;
-  EXPECT_GE(JsonNumber(report, "reordered_messages"), 1.0) << report;
+  EXPECT_GE(JsonNumber(report, {"reordered_messages"}), 1.0) << report;
   Trajectory trajectory;
   ASSERT_TRUE(ReadTumTrajectory(dir.File("run/trajectory.tum"), &trajectory).ok());
   ASSERT_EQ(trajectory.size(), 400u);
@@ -114,9 +110,9 @@ TEST(HostileInputTest, OdometryJumpOfKilometresKeepsMemoryBounded) {
   TemporaryDirectory dir;
   std::string report, err;
   ASSERT_EQ(MapWithFrontend(dir, log, &report, &err), 0) << err;
-  EXPECT_LT(JsonNumber(report, "peak_memory_mib"), 300.0) << report;
+  EXPECT_LT(JsonNumber(report, {"peak_memory_mib"}), 300.0) << report;
   // The laser overrules the jump: the map stays the size of the office, not 6 km wide.
-  EXPECT_LT(JsonNumber(report, "width_px"), 2000.0) << report;
+  EXPECT_LT(JsonNumber(report, {"width_px"}), 2000.0) << report;
 }
 
 TEST(HostileInputTest, AllNanScansGiveAnOdometryTrackNotACrash) {

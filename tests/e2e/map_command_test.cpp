@@ -13,6 +13,7 @@ namespace hslam {
 namespace {
 
 using testing::CorridorLog;
+using testing::JsonNumber;
 using testing::RunHslam;
 using testing::TemporaryDirectory;
 
@@ -71,6 +72,31 @@ TEST(MapCommandTest, PsmRunsAreDeterministic) {
     EXPECT_FALSE(a.empty()) << name;
     EXPECT_EQ(a, testing::ReadTextFile(dir.File("b/") + name)) << name;
   }
+}
+
+// The simulator's +10 % left wheel counts metres 5 % long: the report shows the odometry
+// calibration's estimate (1 / 1.05), and none when it is turned off.
+TEST(MapCommandTest, ReportsTheOdometryCalibration) {
+  TemporaryDirectory dir;
+  ASSERT_EQ(RunHslam("simulate --world office --out " + dir.File("sim")), 0);
+  std::string err;
+  ASSERT_EQ(
+      RunHslam("map " + dir.File("sim/log.clf") + " --method psm --quiet --out " + dir.File("on"),
+               nullptr, &err),
+      0)
+      << err;
+  const std::string on = testing::ReadTextFile(dir.File("on/report.json"));
+  EXPECT_NEAR(JsonNumber(on, {"odometry_scale"}), 1.0 / 1.05, 0.01) << on;
+  EXPECT_GT(JsonNumber(on, {"calibration_samples"}), 100.0) << on;
+  ASSERT_EQ(RunHslam("map " + dir.File("sim/log.clf") +
+                         " --method psm --quiet --set laser_odometry.calibration.enabled=false "
+                         "--out " +
+                         dir.File("off"),
+                     nullptr, &err),
+            0)
+      << err;
+  const std::string off = testing::ReadTextFile(dir.File("off/report.json"));
+  EXPECT_EQ(off.find("odometry_scale"), std::string::npos) << off;
 }
 
 TEST(MapCommandTest, UnavailableOrUnknownMethodIsAUsageError) {

@@ -102,4 +102,14 @@ std::string CorridorLog(int scans) {
   return text;
 }
 
+double JsonNumber(const std::string& json, const std::vector<std::string>& path, size_t from) {
+  size_t at = from;
+  for (const std::string& key : path) {
+    at = json.find("\"" + key + "\":", at);
+    if (at == std::string::npos) return std::nan("");
+    at += key.size() + 3;
+  }
+  return std::strtod(json.c_str() + at, nullptr);
+}
+
 }  // namespace hslam::testing

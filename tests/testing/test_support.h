@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "core/pose2.h"
 
@@ -51,6 +53,10 @@ std::string CorridorLog(int scans);
 // The built hslam binary, and a way to run it: returns the exit code, fills stdout/stderr.
 std::string HslamBinary();
 int RunHslam(const std::string& arguments, std::string* out = nullptr, std::string* err = nullptr);
+
+// The number after `"key": ` following each of `path`'s keys in turn, searching from
+// `from` (enough for the fixed layouts hslam writes); NaN when a key is missing.
+double JsonNumber(const std::string& json, const std::vector<std::string>& path, size_t from = 0);
 
 // Pose comparison that prints both poses on failure.
 ::testing::AssertionResult PoseNear(const Pose2& actual, const Pose2& expected, double xy_tol_m,
