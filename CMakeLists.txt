@@ -42,6 +42,7 @@ find_package(BZip2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres REQUIRED)
+find_package(OpenMP REQUIRED)
 
 # Debian splits OpenCV and ships OpenCVConfig.cmake only with the full libopencv-dev
 # metapackage, so the three split packages are found by hand (SPEC §6).

@@ -444,6 +444,9 @@ void Schema::PoseGraphKeys(backend::PoseGraphOptions* o) {
          "... and its scale in standard deviations of the whitened residual.");
   Integer("num_threads", &o->num_threads,
           "Threads of the Jacobian evaluation (1 keeps results bit-identical).");
+  Integer("linear_initial_guess_min_nodes", &o->linear_initial_guess_min_nodes,
+          "A graph's first optimisation from this many nodes up starts from LAGO's linear "
+          "estimate when it costs less.");
 }
 
 void Schema::AddFrontend(frontend::FastSlamOptions* o) {

@@ -5,6 +5,10 @@ add_library(hslam_backend
   back_end.cpp
   hybrid_slam.cpp
   scan_alignment.cpp
+  internal/linear_initial_guess.cpp
 )
 target_include_directories(hslam_backend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_backend PUBLIC hslam_core hslam_mapping hslam_frontend Ceres::ceres)
+# libgomp for omp_set_max_active_levels around Ceres' solve (pose_graph_2d.cpp), linked
+# without -fopenmp so that no backend code (Eigen included) starts parallel regions itself.
+target_link_libraries(hslam_backend PRIVATE ${OpenMP_CXX_LIBRARIES})

@@ -1,5 +1,5 @@
-// SE(2) pose-graph optimisation with Ceres (SPEC §2.8): each node is a position block
-// and a yaw block on a wrap-around manifold, each edge one relative-pose residual.
+// SE(2) pose-graph optimisation with Ceres (SPEC §2.8): each node is one (x, y, yaw) block
+// whose yaw is on a wrap-around manifold, each edge one relative-pose residual.
 // The least-squares pose graph of Lu & Milios ("Globally consistent range scan alignment
 // for environment mapping", 1997), as in Grisetti et al., "A tutorial on graph-based
 // SLAM" (2010), solved by Levenberg-Marquardt with a sparse Cholesky factorisation
@@ -10,15 +10,21 @@
 #include <ceres/autodiff_manifold.h>
 #include <ceres/loss_function.h>
 #include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
 #include <ceres/solver.h>
+#include <omp.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <unordered_set>
+
+#include "backend/internal/linear_initial_guess.h"
 
 namespace hslam::backend {
 namespace {
@@ -52,20 +58,26 @@ struct AngleManifoldFunctor {
   }
 };
 
-// The error of an edge a -> b measured as T_ab = (t_ab, theta_ab), in a's frame:
+// A node's (x, y, yaw) block: Euclidean in x, y, the angle manifold on yaw. One 3-vector
+// block per node rather than a position and a yaw block halves the blocks Ceres orders and
+// multiplies per Jacobian and normal-equation product.
+using PoseManifold = ceres::ProductManifold<ceres::EuclideanManifold<2>,
+                                            ceres::AutoDiffManifold<AngleManifoldFunctor, 1, 1>>;
+
+// The error of an edge a -> b measured as T_ab = (t_ab, theta_ab), in a's frame, for
+// poses a = (p_a, theta_a) and b = (p_b, theta_b):
 //   e = [ R(theta_a)^T (p_b - p_a) - t_ab ;  wrap(theta_b - theta_a - theta_ab) ].
 template <typename T>
-void EdgeError(const Pose2& T_ab, const T* p_a, const T* yaw_a, const T* p_b, const T* yaw_b,
-               T* e) {
+void EdgeError(const Pose2& T_ab, const T* a, const T* b, T* e) {
   using std::cos;
   using std::sin;
-  const T c = cos(*yaw_a);
-  const T s = sin(*yaw_a);
-  const T dx = p_b[0] - p_a[0];
-  const T dy = p_b[1] - p_a[1];
+  const T c = cos(a[2]);
+  const T s = sin(a[2]);
+  const T dx = b[0] - a[0];
+  const T dy = b[1] - a[1];
   e[0] = c * dx + s * dy - T(T_ab.x);
   e[1] = -s * dx + c * dy - T(T_ab.y);
-  e[2] = WrapToPi(*yaw_b - *yaw_a - T(T_ab.yaw));
+  e[2] = WrapToPi(b[2] - a[2] - T(T_ab.yaw));
 }
 
 // Residual r = U e, with e the EdgeError above and U the upper-triangular Cholesky factor
@@ -84,9 +96,9 @@ class PoseGraph2DCostFunctor {
       : T_a_b_(T_a_b), sqrt_information_(sqrt_information) {}
 
   template <typename T>
-  bool operator()(const T* p_a, const T* yaw_a, const T* p_b, const T* yaw_b, T* residual) const {
+  bool operator()(const T* a, const T* b, T* residual) const {
     T e[3];
-    EdgeError(T_a_b_, p_a, yaw_a, p_b, yaw_b, e);
+    EdgeError(T_a_b_, a, b, e);
     // U is upper triangular: scalar * Jet products only, no Jet * Jet.
     const Eigen::Matrix3d& U = sqrt_information_;
     residual[0] = U(0, 0) * e[0] + U(0, 1) * e[1] + U(0, 2) * e[2];
@@ -100,10 +112,10 @@ class PoseGraph2DCostFunctor {
   const Eigen::Matrix3d sqrt_information_;
 };
 
-// Parameter blocks: p_a (2), yaw_a (1), p_b (2), yaw_b (1); 3 residuals.
+// Parameter blocks: pose_a, pose_b as (x, y, yaw); 3 residuals.
 std::unique_ptr<ceres::CostFunction> CreatePoseGraph2DCostFunction(
     const Pose2& T_a_b, const Eigen::Matrix3d& sqrt_information) {
-  return std::make_unique<ceres::AutoDiffCostFunction<PoseGraph2DCostFunctor, 3, 2, 1, 2, 1>>(
+  return std::make_unique<ceres::AutoDiffCostFunction<PoseGraph2DCostFunctor, 3, 3, 3>>(
       new PoseGraph2DCostFunctor(T_a_b, sqrt_information));
 }
 
@@ -123,6 +135,28 @@ ceres::Solver::Options SolverOptions(const PoseGraphOptions& options) {
   solver.minimizer_progress_to_stdout = false;
   return solver;
 }
+
+// Keeps OpenMP from forking while it lives, when `serial`. CHOLMOD (SuiteSparse 5) clears
+// and fills each supernode in OpenMP loops with a built-in num_threads(4) clause that
+// neither Ceres' num_threads nor OMP_NUM_THREADS bounds; for a pose graph's small
+// supernodes the fork and join cost more than these memory-bound loops gain (5000 nodes on
+// 2 cores: 41 ms per linear solve serial, 62 ms with the 4 threads; 70 against 150 ms when
+// the other core is busy). Allowing no active parallel level runs every parallel region on
+// the calling thread. The setting is process-wide; nothing else in hslam uses OpenMP.
+class SerialOpenMp {
+ public:
+  explicit SerialOpenMp(bool serial) : saved_levels_(serial ? omp_get_max_active_levels() : -1) {
+    if (saved_levels_ >= 0) omp_set_max_active_levels(0);
+  }
+  ~SerialOpenMp() {
+    if (saved_levels_ >= 0) omp_set_max_active_levels(saved_levels_);
+  }
+  SerialOpenMp(const SerialOpenMp&) = delete;
+  SerialOpenMp& operator=(const SerialOpenMp&) = delete;
+
+ private:
+  const int saved_levels_;
+};
 
 bool Finite(const Pose2& pose) {
   return std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw);
@@ -192,6 +226,8 @@ bool PoseGraphOptions::IsValid(std::string* why) const {
   if (!std::isfinite(loop_loss_scale) || loop_loss_scale <= 0.0)
     return fail("loop_loss_scale must be finite and positive");
   if (num_threads < 1) return fail("num_threads must be at least 1");
+  if (linear_initial_guess_min_nodes < 0)
+    return fail("linear_initial_guess_min_nodes must be non-negative");
   std::string solver_error;
   if (!SolverOptions(*this).IsValid(&solver_error)) {
     if (why != nullptr) *why = "Ceres solver options: " + solver_error;
@@ -210,7 +246,7 @@ PoseGraph2D::PoseGraph2D(const PoseGraphOptions& options) : options_(options) {
     loop_loss_ = std::make_unique<ceres::HuberLoss>(options_.loop_loss_scale);
   else if (options_.loop_loss == PoseGraphOptions::Loss::kCauchy)
     loop_loss_ = std::make_unique<ceres::CauchyLoss>(options_.loop_loss_scale);
-  angle_manifold_ = std::make_unique<ceres::AutoDiffManifold<AngleManifoldFunctor, 1, 1>>();
+  pose_manifold_ = std::make_unique<PoseManifold>();
   ceres::Problem::Options problem_options;
   problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
   problem_options.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
@@ -228,16 +264,12 @@ Status PoseGraph2D::AddNode(const PoseGraphNode& node) {
   index_of_id_[node.id] = num_nodes();
   NodeState& state = nodes_.emplace_back();
   state.id = node.id;
-  state.xy[0] = node.pose.x;
-  state.xy[1] = node.pose.y;
-  state.yaw = WrapToPi(node.pose.yaw);
+  state.pose[0] = node.pose.x;
+  state.pose[1] = node.pose.y;
+  state.pose[2] = WrapToPi(node.pose.yaw);
   state.fixed = node.fixed || (options_.fix_first_node && nodes_.size() == 1);
-  problem_->AddParameterBlock(state.xy, 2);
-  problem_->AddParameterBlock(&state.yaw, 1, angle_manifold_.get());
-  if (state.fixed) {
-    problem_->SetParameterBlockConstant(state.xy);
-    problem_->SetParameterBlockConstant(&state.yaw);
-  }
+  problem_->AddParameterBlock(state.pose, 3, pose_manifold_.get());
+  if (state.fixed) problem_->SetParameterBlockConstant(state.pose);
   return Status::Ok();
 }
 
@@ -265,7 +297,7 @@ void PoseGraph2D::AddResidual(EdgeState* edge) {
   ceres::LossFunction* loss = edge->edge.kind == PoseGraphEdge::kLoop ? loop_loss_.get() : nullptr;
   edge->residual = problem_->AddResidualBlock(
       CreatePoseGraph2DCostFunction(edge->edge.T_from_to, edge->sqrt_information).release(), loss,
-      edge->from->xy, &edge->from->yaw, edge->to->xy, &edge->to->yaw);
+      edge->from->pose, edge->to->pose);
 }
 
 Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
@@ -276,20 +308,62 @@ Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
     if (summary != nullptr) *summary = result;
     return Status::Ok();
   }
+  const auto start = std::chrono::steady_clock::now();
+  if (!optimized_ && num_nodes() >= options_.linear_initial_guess_min_nodes)
+    result.linear_initial_guess = TryLinearInitialGuess();
+  optimized_ = true;
   ceres::Solver::Summary ceres_summary;
   ceres::Solver::Options solver = SolverOptions(options_);
   if (max_iterations > 0) solver.max_num_iterations = max_iterations;
-  ceres::Solve(solver, problem_.get(), &ceres_summary);
+  {
+    const SerialOpenMp serial(options_.num_threads == 1);
+    ceres::Solve(solver, problem_.get(), &ceres_summary);
+  }
   if (ceres_summary.termination_type == ceres::FAILURE || !ceres_summary.IsSolutionUsable())
     return Status::Internal("pose graph optimisation failed: " + ceres_summary.message);
   result.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;
   result.initial_cost = ceres_summary.initial_cost;
   result.final_cost = ceres_summary.final_cost;
-  result.time_s = ceres_summary.total_time_in_seconds;
+  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   result.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
   result.message = ceres_summary.message;
   if (summary != nullptr) *summary = result;
   return Status::Ok();
+}
+
+double PoseGraph2D::Cost() const {
+  double cost = 0.0;
+  for (int i = 0; i < num_edges(); ++i) {
+    if (edges_[i].residual == nullptr) continue;
+    double rho[3] = {EdgeResidualChi2(i), 1.0, 0.0};
+    if (edges_[i].edge.kind == PoseGraphEdge::kLoop && loop_loss_ != nullptr)
+      loop_loss_->Evaluate(rho[0], rho);
+    cost += 0.5 * rho[0];
+  }
+  return cost;
+}
+
+bool PoseGraph2D::TryLinearInitialGuess() {
+  std::vector<internal::IndexedEdge> edges;
+  for (const EdgeState& edge : edges_)
+    if (edge.residual != nullptr)
+      edges.push_back({index_of_id_.at(edge.edge.from), index_of_id_.at(edge.edge.to),
+                       edge.edge.T_from_to, edge.edge.information,
+                       edge.edge.kind == PoseGraphEdge::kLoop});
+  const std::optional<std::vector<Pose2>> guess =
+      internal::LinearInitialGuess(Nodes(), edges, loop_loss_.get());
+  if (!guess) return false;
+  const double cost = Cost();
+  const std::deque<NodeState> saved = nodes_;
+  for (size_t i = 0; i < guess->size(); ++i) {
+    nodes_[i].pose[0] = (*guess)[i].x;
+    nodes_[i].pose[1] = (*guess)[i].y;
+    nodes_[i].pose[2] = WrapToPi((*guess)[i].yaw);
+  }
+  if (Cost() < cost) return true;
+  for (size_t i = 0; i < saved.size(); ++i)
+    std::copy(saved[i].pose, saved[i].pose + 3, nodes_[i].pose);
+  return false;
 }
 
 void PoseGraph2D::CheckEdgeIndex(int index) const {
@@ -314,8 +388,7 @@ double PoseGraph2D::EdgeResidualChi2(int index) const {
   CheckEdgeIndex(index);
   const EdgeState& edge = edges_[index];
   Eigen::Vector3d e;
-  EdgeError(edge.edge.T_from_to, edge.from->xy, &edge.from->yaw, edge.to->xy, &edge.to->yaw,
-            e.data());
+  EdgeError(edge.edge.T_from_to, edge.from->pose, edge.to->pose, e.data());
   return (edge.sqrt_information * e).squaredNorm();
 }
 
@@ -330,7 +403,7 @@ const PoseGraph2D::NodeState& PoseGraph2D::NodeById(int id) const {
 
 Pose2 PoseGraph2D::NodePose(int id) const {
   const NodeState& node = NodeById(id);
-  return Pose2(node.xy[0], node.xy[1], node.yaw);
+  return Pose2(node.pose[0], node.pose[1], node.pose[2]);
 }
 
 bool PoseGraph2D::IsNodeFixed(int id) const { return NodeById(id).fixed; }
@@ -339,7 +412,7 @@ std::vector<PoseGraphNode> PoseGraph2D::Nodes() const {
   std::vector<PoseGraphNode> nodes;
   nodes.reserve(nodes_.size());
   for (const NodeState& node : nodes_)
-    nodes.push_back({node.id, Pose2(node.xy[0], node.xy[1], node.yaw), node.fixed});
+    nodes.push_back({node.id, Pose2(node.pose[0], node.pose[1], node.pose[2]), node.fixed});
   return nodes;
 }
 

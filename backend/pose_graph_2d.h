@@ -51,8 +51,17 @@ struct PoseGraphOptions {
   // (CHOLMOD) is the right one for pose graphs (SPEC §2.8).
   ceres::LinearSolverType linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
-  // Threads for the Jacobian evaluation; 1 keeps results bit-identical run to run.
+  // Threads for the Jacobian evaluation; 1 keeps results bit-identical run to run, and
+  // also keeps CHOLMOD's factorisation on the calling thread (pose_graph_2d.cpp).
   int num_threads = 1;
+  // The first Optimize() of a graph of at least this many nodes starts from LAGO's linear
+  // estimate of the headings and then the positions (backend/internal/linear_initial_guess.h)
+  // when that has a lower cost than the poses given: from a 5000-node graph's odometry,
+  // Levenberg-Marquardt then takes 5 iterations, not 10. Smaller graphs optimise in tens of
+  // milliseconds anyway, and the online back end's first optimisation, at its first loop
+  // closure, keeps starting from the poses given. Later calls start near an optimum. A
+  // count above the graph's turns it off.
+  int linear_initial_guess_min_nodes = 1000;
   // Hold the first node added constant (the gauge freedom of the graph); nodes with
   // PoseGraphNode::fixed are held constant as well.
   bool fix_first_node = true;
@@ -72,16 +81,18 @@ struct PoseGraphSummary {
   // Ceres' cost, 1/2 sum rho(|r|^2) over the enabled edges, before and after.
   double initial_cost = 0.0;
   double final_cost = 0.0;
-  // Wall time of the solve (seconds).
+  // Wall time of the call, initial guess included (seconds).
   double time_s = 0.0;
   // True when a tolerance was met; false when the iteration limit stopped it.
   bool converged = false;
+  // True when the call started from the linear initial guess (initial_cost is its cost).
+  bool linear_initial_guess = false;
   // Ceres' one-line termination message.
   std::string message;
 };
 
-// A 2D pose graph optimised with Ceres: nodes are (x, y) and yaw parameter blocks (the
-// yaw on a wrap-around manifold), edges relative-pose residuals whitened by the Cholesky
+// A 2D pose graph optimised with Ceres: nodes are (x, y, yaw) parameter blocks (the yaw
+// on a wrap-around manifold), edges relative-pose residuals whitened by the Cholesky
 // factor of their information. The Ceres problem lives as long as the graph and grows
 // with it, so that optimising again after new keyframes or loop closures does not
 // rebuild it. Not copyable.
@@ -103,11 +114,13 @@ class PoseGraph2D {
   // finite, not symmetric or not positive definite.
   Status AddEdge(const PoseGraphEdge& edge, int* index = nullptr);
 
-  // Optimises all node poses over the enabled edges, starting from the current poses,
-  // and keeps the result as the current poses. With no enabled edge it does nothing
-  // (converged, 0 iterations). Internal when Ceres fails (e.g. the linear solver); the
-  // iteration limit is not a failure (summary->converged is false). `summary` may be null.
-  // max_iterations > 0 overrides the options' iteration limit for this call.
+  // Optimises all node poses over the enabled edges, starting from the current poses (on
+  // a big graph's first call, from the linear initial guess when it costs less: see
+  // linear_initial_guess_min_nodes), and keeps the result as the current poses. With no
+  // enabled edge it does nothing (converged, 0 iterations). Internal when Ceres fails
+  // (e.g. the linear solver); the iteration limit is not a failure (summary->converged is
+  // false). `summary` may be null. max_iterations > 0 overrides the options' iteration
+  // limit for this call.
   Status Optimize(PoseGraphSummary* summary = nullptr, int max_iterations = 0);
 
   // Takes an edge out of (or back into) the optimisation, e.g. a loop closure rejected
@@ -136,8 +149,7 @@ class PoseGraph2D {
   // Ceres optimises these in place: they live in a deque, whose elements never move.
   struct NodeState {
     int id = 0;
-    double xy[2] = {0.0, 0.0};
-    double yaw = 0.0;
+    double pose[3] = {0.0, 0.0, 0.0};  // x, y, yaw
     bool fixed = false;
   };
   struct EdgeState {
@@ -152,16 +164,22 @@ class PoseGraph2D {
   const NodeState& NodeById(int id) const;
   void CheckEdgeIndex(int index) const;
   void AddResidual(EdgeState* edge);
+  // Ceres' cost at the current poses: 1/2 sum rho(|r|^2) over the enabled edges.
+  double Cost() const;
+  // Moves the nodes to the linear initial guess when it lowers Cost(); true if it did.
+  bool TryLinearInitialGuess();
 
   const PoseGraphOptions options_;
-  // Shared by all loop edges and all yaw blocks; owned here, not by the problem, and
+  // Shared by all loop edges and all node blocks; owned here, not by the problem, and
   // declared before it so that they outlive it.
   std::unique_ptr<ceres::LossFunction> loop_loss_;
-  std::unique_ptr<ceres::Manifold> angle_manifold_;
+  std::unique_ptr<ceres::Manifold> pose_manifold_;
   std::unique_ptr<ceres::Problem> problem_;
   std::deque<NodeState> nodes_;
   std::unordered_map<int, int> index_of_id_;
   std::vector<EdgeState> edges_;
+  // Whether Optimize() has run (on at least one enabled edge).
+  bool optimized_ = false;
 };
 
 // Adds a g2o graph's vertices (FIX: fixed nodes) and edges to `graph` (normally empty).

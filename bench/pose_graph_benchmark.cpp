@@ -1,10 +1,10 @@
 // Pose-graph optimisation speed: a simulated Manhattan-world graph (tests/backend/
 // simulated_pose_graph.h: unit steps, ±90° turns, 5 cm / 0.01 rad edge noise, three loop
 // edges per node, about 1.6 visits per grid cell) optimised from its noisy odometry with the
-// default options (Cauchy loss on the loops, SPARSE_NORMAL_CHOLESKY with SuiteSparse, one
-// thread). Building the Ceres problem is not timed; the optimisation is. CPU time is the
-// whole process's: CHOLMOD runs parts of its supernodal factorisation on OpenMP threads of
-// its own, whatever num_threads says.
+// default options (the linear initial guess, Cauchy loss on the loops,
+// SPARSE_NORMAL_CHOLESKY with SuiteSparse, one thread). Building the Ceres problem is not
+// timed; the optimisation, initial guess included, is. CPU time is the whole process's, so
+// that OpenMP threads of CHOLMOD's would show (with one thread there are none).
 #include <benchmark/benchmark.h>
 
 #include <cmath>

@@ -417,6 +417,8 @@ backend:
     loop_loss_scale: 3.0
     # Threads of the Jacobian evaluation (1 keeps results bit-identical).
     num_threads: 1
+    # A graph's first optimisation from this many nodes up starts from LAGO's linear estimate when it costs less.
+    linear_initial_guess_min_nodes: 1000
 
 # The occupancy grid of every method (the frontend's grids too).
 grid:

@@ -5,4 +5,5 @@ hslam_add_test_suite(backend_tests
   back_end_test.cpp
   hybrid_slam_test.cpp
   scan_alignment_test.cpp
+  internal/linear_initial_guess_test.cpp
 )

@@ -124,6 +124,9 @@ TEST(PoseGraphOptionsTest, DefaultsAreValidAndBadValuesNamed) {
   options = PoseGraphOptions();
   options.num_threads = 0;
   expect_invalid(options, "num_threads");
+  options = PoseGraphOptions();
+  options.linear_initial_guess_min_nodes = -1;
+  expect_invalid(options, "linear_initial_guess_min_nodes");
 }
 
 TEST(PoseGraph2DTest, TwoNodesMeetTheInformationWeightedMean) {
@@ -331,6 +334,34 @@ TEST(PoseGraph2DTest, RobustLossLimitsAnOutlierLoopEdge) {
   }
 }
 
+// The linear initial guess replaces the poses given only when it costs less, and only on
+// the first call. Given the optimum itself of a square whose wrong loop edge (no robust
+// loss) leaves metre residuals, far from linear, it costs more and is not taken.
+TEST(PoseGraph2DTest, LinearInitialGuessIsKeptOnlyWhenItCostsLess) {
+  const std::vector<Pose2> truth = SquareTruth();
+  PoseGraphOptions options;
+  options.loop_loss = PoseGraphOptions::Loss::kNone;
+  options.linear_initial_guess_min_nodes = 0;
+  PoseGraph2D from_odometry(options);
+  BuildSquare(truth, NoisyOdometry(truth, 0.02, 0.01, 9), &from_odometry);
+  AddOutlier(truth, &from_odometry);
+  PoseGraphSummary summary;
+  ASSERT_TRUE(from_odometry.Optimize(&summary).ok());
+  EXPECT_TRUE(summary.linear_initial_guess);
+  ASSERT_TRUE(from_odometry.Optimize(&summary).ok());
+  EXPECT_FALSE(summary.linear_initial_guess);
+
+  std::vector<Pose2> optimum;
+  for (int i = 0; i < 40; ++i) optimum.push_back(from_odometry.NodePose(i));
+  PoseGraph2D from_optimum(options);
+  BuildSquare(truth, optimum, &from_optimum);
+  AddOutlier(truth, &from_optimum);
+  ASSERT_TRUE(from_optimum.Optimize(&summary).ok());
+  EXPECT_FALSE(summary.linear_initial_guess);
+  for (int i = 0; i < 40; ++i)
+    EXPECT_TRUE(PoseNear(from_optimum.NodePose(i), optimum[i], 1e-6, 1e-6)) << i;
+}
+
 TEST(PoseGraph2DTest, RejectsBadInput) {
   PoseGraph2D graph;
   ASSERT_TRUE(graph.AddNode({0, Pose2(), false}).ok());
@@ -478,8 +509,9 @@ TEST(PoseGraph2DTest, IncrementalOptimisationMatchesAFreshOne) {
 }
 
 // The data-set test (no standard 2D pose-graph data set is available offline): a 5000-node
-// Manhattan walk with 15000 loop edges, optimised from its noisy odometry, reaches the
-// optimum it reaches from the ground truth, and that optimum is statistically right.
+// Manhattan walk with 15000 loop edges, optimised from its noisy odometry (through the
+// linear initial guess), reaches the optimum it reaches from the ground truth, and that
+// optimum is statistically right.
 TEST(PoseGraph2DTest, SimulatedManhattanGraphFromOdometry) {
   const testing::SimulatedPoseGraph simulated =
       testing::MakeSimulatedPoseGraph(testing::SimulatedPoseGraphOptions());
@@ -489,10 +521,14 @@ TEST(PoseGraph2DTest, SimulatedManhattanGraphFromOdometry) {
   PoseGraphSummary summary;
   ASSERT_TRUE(graph.Optimize(&summary).ok());
   EXPECT_TRUE(summary.converged) << summary.message;
+  EXPECT_TRUE(summary.linear_initial_guess);
 
+  // The reference starts from the truth itself, not from a linear guess.
   testing::SimulatedPoseGraph from_truth = simulated;
   from_truth.initial = simulated.truth;
-  PoseGraph2D reference;
+  PoseGraphOptions from_truth_options;
+  from_truth_options.linear_initial_guess_min_nodes = 5001;
+  PoseGraph2D reference(from_truth_options);
   ASSERT_TRUE(testing::AddSimulatedPoseGraph(from_truth, 0, 5000, &reference).ok());
   ASSERT_TRUE(reference.Optimize().ok());
 
