@@ -42,7 +42,9 @@ find_package(BZip2 REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres REQUIRED)
-find_package(OpenMP REQUIRED)
+# Optional: only to keep CHOLMOD's OpenMP loops serial (backend/pose_graph_2d.cpp). GCC's
+# libgomp is always there; a clang build finds libomp only when libomp-dev is installed.
+find_package(OpenMP)
 
 # Debian splits OpenCV and ships OpenCVConfig.cmake only with the full libopencv-dev
 # metapackage, so the three split packages are found by hand (SPEC §6).

@@ -12,7 +12,9 @@
 #include <ceres/manifold.h>
 #include <ceres/product_manifold.h>
 #include <ceres/solver.h>
+#ifdef HSLAM_HAVE_OPENMP
 #include <omp.h>
+#endif
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -143,6 +145,8 @@ ceres::Solver::Options SolverOptions(const PoseGraphOptions& options) {
 // 2 cores: 41 ms per linear solve serial, 62 ms with the 4 threads; 70 against 150 ms when
 // the other core is busy). Allowing no active parallel level runs every parallel region on
 // the calling thread. The setting is process-wide; nothing else in hslam uses OpenMP.
+// Without OpenMP found at build time it does nothing.
+#ifdef HSLAM_HAVE_OPENMP
 class SerialOpenMp {
  public:
   explicit SerialOpenMp(bool serial) : saved_levels_(serial ? omp_get_max_active_levels() : -1) {
@@ -157,6 +161,12 @@ class SerialOpenMp {
  private:
   const int saved_levels_;
 };
+#else
+class SerialOpenMp {
+ public:
+  explicit SerialOpenMp(bool /*serial*/) {}
+};
+#endif
 
 bool Finite(const Pose2& pose) {
   return std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw);
