@@ -24,6 +24,8 @@ using mapping::OccupancyGrid;
 constexpr double kMaxRelativeCell = 1 << 28;
 // Bound on the memory of all levels of one CorrelationGrid.
 constexpr std::int64_t kMaxGridBytes = std::int64_t{1} << 27;
+// Score sums points in blocks of this many, checking its bound after each.
+constexpr int kBlock = 16;
 
 // round(255 · p) of every known log-odds field value, so the build costs one load per cell.
 const std::array<std::uint8_t, OccupancyGrid::kKnownBit>& KnownValueTable() {
@@ -109,9 +111,19 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
   const int width = width_, height = height_, stride = stride_, pad = pad_;
   const std::uint8_t outside = outside_value_;
   const size_t cells = static_cast<size_t>(width) * height;
-  scratch_.assign(2 * cells, outside_value_);
+  scratch_.resize(2 * cells);
   float* fine = scratch_.data();
-  const auto& table = KnownValueTable();
+  std::fill(fine, fine + cells, static_cast<float>(outside));
+  // The score of every cell value without InsertScan's marker, unknown ones scoring as the
+  // outside, so that the loop over the cells below has no branch.
+  if (value_table_outside_ != outside) {
+    const auto& table = KnownValueTable();
+    value_table_.assign(2 * OccupancyGrid::kKnownBit, outside);
+    for (int v = 0; v < OccupancyGrid::kKnownBit; ++v)
+      value_table_[OccupancyGrid::kKnownBit + v] = std::max(table[v], outside);
+    value_table_outside_ = outside;
+  }
+  const std::uint8_t* values = value_table_.data();
   int known = 0;
   constexpr int kTile = OccupancyGrid::kTileSize;
   for (int y = 0; y < height; ++y) {
@@ -126,10 +138,9 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
             tile + OccupancyGrid::OffsetInTile(gy) * kTile + OccupancyGrid::OffsetInTile(gx);
         float* out = fine + static_cast<size_t>(y) * width + x;
         for (int i = 0; i < run; ++i) {
-          const OccupancyGrid::Value v = row[i] & 0x7fff;  // bit 15: InsertScan's marker
-          if (!OccupancyGrid::IsKnownValue(v)) continue;
-          ++known;
-          out[i] = std::max(table[v & (OccupancyGrid::kKnownBit - 1)], outside);
+          const int v = row[i] & 0x7fff;  // bit 15: InsertScan's marker
+          known += (v & OccupancyGrid::kKnownBit) != 0;
+          out[i] = values[v];
         }
       }
       x += run;
@@ -240,6 +251,7 @@ CorrelativeScanMatcher::CorrelativeScanMatcher(const CorrelativeScanMatcherOptio
   std::string why;
   if (!options_.IsValid(&why)) Die("CorrelativeScanMatcher: invalid options", why);
   children_.resize(options_.branch_and_bound_depth);
+  block_sums_.resize(options_.branch_and_bound_depth);
 }
 
 void CorrelativeScanMatcher::SelectPoints(const LaserScan& scan,
@@ -332,41 +344,71 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   return true;
 }
 
-int CorrelativeScanMatcher::Score(const std::uint8_t* cells, int angle, int x, int y) const {
+int CorrelativeScanMatcher::Score(const std::uint8_t* cells, int angle, int x, int y, int bound,
+                                  const int* bound_suffix, int* block_sums) const {
   const int* indices = indices_.data() + static_cast<size_t>(angle) * num_points_;
   const int count = index_counts_[angle];
   const int shift = y * stride_ + x;
   int sum = outside_sums_[angle];
-  for (int i = 0; i < count; ++i) sum += cells[indices[i] + shift];
+  for (int b = 0, begin = 0; begin < count; ++b, begin += kBlock) {
+    const int end = std::min(begin + kBlock, count);
+    int block = 0;
+    for (int i = begin; i < end; ++i) block += cells[indices[i] + shift];
+    block_sums[b] = block;
+    sum += block;
+    const int reachable = sum + bound_suffix[b + 1];
+    if (reachable <= bound) return reachable;
+  }
   return sum;
 }
 
 // Hess et al. Algorithm 3. Each candidate's score at its level is an upper bound of the
 // score of every leaf below it (a level-h cell is the max of the fine cells its leaves
 // read), so a candidate scoring no more than the best leaf found cannot hold a better one;
-// with the candidates sorted, neither can those after it.
+// with the candidates sorted, neither can those after it. Children are scored against the
+// best so far and dropped when they cannot beat it: the best only grows, so they would be
+// pruned when their turn came, and the others keep their order. The same argument per
+// block of points: a child's cell lies inside its parent's, so the parent's sum over the
+// blocks still to come bounds the child's, and a child falling behind its parent by more
+// than the parent's lead over the best stops scoring there.
 void CorrelativeScanMatcher::Search(const CorrelationGrid& grid, int level,
                                     std::vector<Candidate>* candidates, Candidate* best) {
   for (const Candidate& candidate : *candidates) {
     if (candidate.score <= best->score) break;
-    if (level == 0) {
+    if (level == 0) {  // a search of depth 1: the roots are leaves
       *best = candidate;
       continue;
     }
+    const int blocks = (index_counts_[candidate.angle] + kBlock - 1) / kBlock;
+    const int* sums = block_sums_[level].data() + static_cast<size_t>(candidate.row) * num_blocks_;
+    suffix_[blocks] = 0;
+    for (int b = blocks - 1; b >= 0; --b) suffix_[b] = suffix_[b + 1] + sums[b];
     std::vector<Candidate>& children = children_[level - 1];
     children.clear();
-    const int half = 1 << (level - 1);
+    int* child_sums = block_sums_[level - 1].data();
     const std::uint8_t* child_cells = grid.levels_[level - 1].data();
+    const int half = 1 << (level - 1);
     for (int dx = 0; dx <= half; dx += half) {
       const int x = candidate.x + dx;
       if (x > linear_cells_) break;
       for (int dy = 0; dy <= half; dy += half) {
         const int y = candidate.y + dy;
         if (y > linear_cells_) break;
-        children.push_back({candidate.angle, x, y, Score(child_cells, candidate.angle, x, y)});
+        ++nodes_scored_;
+        const int row = static_cast<int>(children.size());
+        const int score = Score(child_cells, candidate.angle, x, y, best->score, suffix_.data(),
+                                child_sums + static_cast<size_t>(row) * num_blocks_);
+        if (score <= best->score) continue;
+        // Leaves in the order a stable sort would give them: the first of the best wins.
+        if (level == 1) {
+          *best = {candidate.angle, x, y, score, row};
+        } else {
+          children.push_back({candidate.angle, x, y, score, row});
+        }
       }
     }
-    nodes_scored_ += static_cast<std::int64_t>(children.size());
+    if (level == 1) continue;
+    // At most four children: std::sort sorts so few by insertion, which keeps ties in order.
     std::sort(children.begin(), children.end(),
               [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
     Search(grid, level - 1, &children, best);
@@ -402,12 +444,22 @@ CorrelativeMatchResult CorrelativeScanMatcher::Match(
   const int top = options_.branch_and_bound_depth - 1;
   const int step = 1 << top;
   const std::uint8_t* top_cells = grid.levels_[top].data();
+  const int per_angle = (2 * linear_cells_ / step + 1) * (2 * linear_cells_ / step + 1);
+  num_blocks_ = (num_points_ + kBlock - 1) / kBlock;
+  for (int level = 0; level < top; ++level)
+    block_sums_[level].resize(static_cast<size_t>(4) * num_blocks_);
+  block_sums_[top].resize(static_cast<size_t>(num_angles_) * per_angle * num_blocks_);
+  suffix_.assign(num_blocks_ + 1, 0);  // roots: no bound, every root is scored in full
   std::vector<Candidate>& roots = children_[top];
   roots.clear();
   for (int a = 0; a < num_angles_; ++a)
     for (int x = -linear_cells_; x <= linear_cells_; x += step)
-      for (int y = -linear_cells_; y <= linear_cells_; y += step)
-        roots.push_back({a, x, y, Score(top_cells, a, x, y)});
+      for (int y = -linear_cells_; y <= linear_cells_; y += step) {
+        const int row = static_cast<int>(roots.size());
+        const int score = Score(top_cells, a, x, y, -1, suffix_.data(),
+                                block_sums_[top].data() + static_cast<size_t>(row) * num_blocks_);
+        roots.push_back({a, x, y, score, row});
+      }
   nodes_scored_ += static_cast<std::int64_t>(roots.size());
   std::sort(roots.begin(), roots.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
@@ -425,12 +477,15 @@ CorrelativeMatchResult CorrelativeScanMatcher::MatchExhaustive(
   if (!Prepare(grid, points_robot, center, &result)) return result;
   Candidate best;
   best.score = min_sum_ - 1;
+  num_blocks_ = (num_points_ + kBlock - 1) / kBlock;
+  block_sums_[0].resize(num_blocks_);
+  suffix_.assign(num_blocks_ + 1, 0);
   const std::uint8_t* fine = grid.levels_[0].data();
   for (int a = 0; a < num_angles_; ++a)
     for (int x = -linear_cells_; x <= linear_cells_; ++x)
       for (int y = -linear_cells_; y <= linear_cells_; ++y) {
-        const int score = Score(fine, a, x, y);
-        if (score > best.score) best = {a, x, y, score};
+        const int score = Score(fine, a, x, y, -1, suffix_.data(), block_sums_[0].data());
+        if (score > best.score) best = {a, x, y, score, 0};
       }
   nodes_scored_ =
       static_cast<std::int64_t>(num_angles_) * (2 * linear_cells_ + 1) * (2 * linear_cells_ + 1);

@@ -110,6 +110,9 @@ class CorrelationGrid {
   int rows_ = 0;
   std::vector<std::vector<std::uint8_t>> levels_;
   std::vector<float> scratch_;  // smoothing passes
+  // Score of each cell value (bits 0-14), for the outside value value_table_outside_.
+  std::vector<std::uint8_t> value_table_;
+  int value_table_outside_ = -1;
 };
 
 enum class CorrelativeMatchStatus {
@@ -174,6 +177,7 @@ class CorrelativeScanMatcher {
     int x = 0;      // translation offsets, cells
     int y = 0;
     int score = 0;  // sum of the points' values at the candidate's level
+    int row = 0;    // its block sums: row `row` of block_sums_ at its level
   };
 
   // Rotates and discretises the points once per angle; false with `result` filled when the
@@ -181,8 +185,11 @@ class CorrelativeScanMatcher {
   bool Prepare(const CorrelationGrid& grid, const std::vector<Eigen::Vector2d>& points_robot,
                const Pose2& center, CorrelativeMatchResult* result);
   // Sum of the values of the points of `angle` shifted by (x, y) cells in `cells` (one of
-  // the grid's levels).
-  int Score(const std::uint8_t* cells, int angle, int x, int y) const;
+  // the grid's levels), kBlock points at a time, each block's sum into block_sums[b].
+  // bound_suffix[b] bounds the sum of the blocks from b on (0 past the last): once the sum
+  // so far plus that cannot exceed `bound`, returns that bound (<= `bound`) at once.
+  int Score(const std::uint8_t* cells, int angle, int x, int y, int bound, const int* bound_suffix,
+            int* block_sums) const;
   void Search(const CorrelationGrid& grid, int level, std::vector<Candidate>* candidates,
               Candidate* best);
   void Finish(const Pose2& center, const Candidate& best, CorrelativeMatchResult* result) const;
@@ -204,6 +211,11 @@ class CorrelativeScanMatcher {
   int min_sum_ = 0;  // smallest accepted sum of values
   std::int64_t nodes_scored_ = 0;
   std::vector<std::vector<Candidate>> children_;  // per level, reused
+  // Per level, num_blocks_ block sums per candidate (Candidate::row); the bound suffix of
+  // the candidate being expanded (num_blocks_ + 1).
+  int num_blocks_ = 0;
+  std::vector<std::vector<int>> block_sums_;
+  std::vector<int> suffix_;
 };
 
 // The fine step after a correlative match (SPEC §2.8: "then Gauss-Newton refinement"):

@@ -130,6 +130,48 @@ TEST(CorrelationGridTest, LevelsHoldTheMaxOfTheFineCellsTheyCover) {
     for (int x = box.min.x; x <= box.max.x; ++x) ASSERT_GE(grid.Value(0, {x, y}), outside);
 }
 
+TEST(CorrelationGridTest, RebuildingMatchesAFreshBuild) {
+  // A rebuild reuses the buffers (and the cell value table): whatever came before (a wider,
+  // deeper or smaller window, another outside value), every cell must read as when fresh.
+  std::mt19937_64 rng(2);
+  std::uniform_int_distribution<int> cell(-10, 60);
+  std::uniform_real_distribution<double> log_odds(-2.0, 3.5);
+  mapping::OccupancyGridOptions other_options;
+  other_options.min_log_odds = -1.0;
+  mapping::OccupancyGrid occupancy, other(other_options);
+  for (int i = 0; i < 400; ++i) {
+    ASSERT_TRUE(occupancy.Update({cell(rng), cell(rng)}, log_odds(rng)));
+    ASSERT_TRUE(other.Update({cell(rng), cell(rng)}, log_odds(rng)));
+  }
+  CorrelativeScanMatcherOptions wide, narrow;
+  wide.branch_and_bound_depth = 6;
+  wide.linear_window_m = 1.0;
+  narrow.branch_and_bound_depth = 4;
+  narrow.linear_window_m = 0.4;
+  const mapping::CellBox small{{0, 0}, {20, 15}}, large{{-10, -5}, {60, 55}};
+  struct Build {
+    const mapping::OccupancyGrid* grid;
+    mapping::CellBox box;
+    CorrelativeScanMatcherOptions search;
+  };
+  const std::vector<Build> builds = {{&occupancy, large, wide},   {&occupancy, small, narrow},
+                                     {&occupancy, large, narrow}, {&other, small, wide},
+                                     {&occupancy, small, wide},   {&occupancy, large, wide}};
+  CorrelationGrid reused;
+  for (size_t b = 0; b < builds.size(); ++b) {
+    const Build& build = builds[b];
+    CorrelationGrid fresh;
+    ASSERT_EQ(reused.Build(*build.grid, build.box, build.search),
+              fresh.Build(*build.grid, build.box, build.search));
+    ASSERT_EQ(reused.levels(), fresh.levels());
+    for (int h = 0; h < fresh.levels(); ++h)
+      for (int y = build.box.min.y - 90; y <= build.box.max.y + 90; ++y)
+        for (int x = build.box.min.x - 90; x <= build.box.max.x + 90; ++x)
+          ASSERT_EQ(reused.Value(h, {x, y}), fresh.Value(h, {x, y}))
+              << "build " << b << " level " << h << " cell " << x << "," << y;
+  }
+}
+
 TEST(CorrelativeScanMatcherTest, FindsScansMetresAndDegreesAway) {
   const Scene& scene = OfficeScene();
   CorrelativeScanMatcher matcher;
