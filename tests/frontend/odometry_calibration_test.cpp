@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "tests/testing/test_support.h"
@@ -23,6 +24,16 @@ Pose2 BiasedOdometry(const Pose2& truth) {
 Pose2 Interval(int i, std::mt19937_64* rng) {
   std::uniform_real_distribution<double> length(0.3, 0.5), turn(-0.35, 0.35);
   return i % 4 == 3 ? Pose2(0.05, 0.0, turn(*rng)) : Pose2(length(*rng), 0.0, 0.02 * turn(*rng));
+}
+
+// Feeds `count` noise-free intervals driven with the biased encoders (or perfect ones).
+void DriveBiased(int count, std::uint64_t seed, OdometryCalibration* calibration,
+                 bool biased = true) {
+  std::mt19937_64 rng(seed);
+  for (int i = 0; i < count; ++i) {
+    const Pose2 truth = Interval(i, &rng);
+    calibration->Observe(biased ? BiasedOdometry(truth) : truth, truth, true);
+  }
 }
 
 TEST(OdometryCalibrationTest, LearnsScaleTurnGainAndTurnPerMetre) {
@@ -54,11 +65,7 @@ TEST(OdometryCalibrationTest, LearnsScaleTurnGainAndTurnPerMetre) {
 
 TEST(OdometryCalibrationTest, CorrectAccumulatesCalibratedIncrements) {
   OdometryCalibration calibration;
-  std::mt19937_64 rng(2);
-  for (int i = 0; i < 200; ++i) {
-    const Pose2 truth = Interval(i, &rng);
-    calibration.Observe(BiasedOdometry(truth), truth, true);
-  }
+  DriveBiased(200, 2, &calibration);
   // Drive a 4 m square by the biased encoders: the corrected poses close it.
   Pose2 truth(2.0, 1.0, 0.3);
   Pose2 raw = truth;
@@ -97,11 +104,7 @@ TEST(OdometryCalibrationTest, CorridorSamplesLeaveTheScaleAlone) {
 
 TEST(OdometryCalibrationTest, SlipsAndWrongMatchesAreNotSamples) {
   OdometryCalibration calibration;
-  std::mt19937_64 rng(4);
-  for (int i = 0; i < 100; ++i) {
-    const Pose2 truth = Interval(i, &rng);
-    calibration.Observe(BiasedOdometry(truth), truth, true);
-  }
+  DriveBiased(100, 4, &calibration);
   const double scale = calibration.scale(), per_metre = calibration.turn_per_metre();
   // Wheels spinning on the spot, a match 40° off: nothing any bounded calibration explains.
   EXPECT_FALSE(calibration.Observe(Pose2(0.5, 0.0, 0.0), Pose2(0.0, 0.0, 0.0), true));
@@ -117,11 +120,7 @@ TEST(OdometryCalibrationTest, SlipsAndWrongMatchesAreNotSamples) {
 
 TEST(OdometryCalibrationTest, AJumpPassesUncorrected) {
   OdometryCalibration calibration;
-  std::mt19937_64 rng(6);
-  for (int i = 0; i < 100; ++i) {
-    const Pose2 truth = Interval(i, &rng);
-    calibration.Observe(BiasedOdometry(truth), truth, true);
-  }
+  DriveBiased(100, 6, &calibration);
   ASSERT_GT(calibration.turn_per_metre(), 0.15);
   // A logging glitch moves the odometry 5.8 km: corrected, its length times the turn per
   // metre would turn the robot by a random angle.
@@ -139,16 +138,9 @@ TEST(OdometryCalibrationTest, FollowsAChangeWithinTheForgettingDistance) {
   OdometryCalibrationOptions options;
   options.forgetting_m = 20.0;
   OdometryCalibration calibration(options);
-  std::mt19937_64 rng(5);
-  for (int i = 0; i < 200; ++i) {  // about 60 m with the bias
-    const Pose2 truth = Interval(i, &rng);
-    calibration.Observe(BiasedOdometry(truth), truth, true);
-  }
+  DriveBiased(200, 5, &calibration);  // about 60 m with the bias
   EXPECT_LT(calibration.scale(), 0.96);
-  for (int i = 0; i < 300; ++i) {  // about 90 m with perfect encoders
-    const Pose2 truth = Interval(i, &rng);
-    calibration.Observe(truth, truth, true);
-  }
+  DriveBiased(300, 7, &calibration, false);  // about 90 m with perfect encoders
   EXPECT_NEAR(calibration.scale(), 1.0, 0.005);
   EXPECT_NEAR(calibration.turn_per_metre(), 0.0, 0.01);
 }
