@@ -13,26 +13,57 @@ namespace hslam::frontend {
 namespace {
 
 constexpr float kNone = std::numeric_limits<float>::infinity();
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+// The orientation search's largest window (bearings) and the shifts it evaluates at once.
+constexpr int kMaxWindow = 256;
+constexpr int kLanes = 8;
 // Bearings meeting their surface at more than ~80 degrees carry no usable line constraint.
 constexpr double kMinIncidenceCosine = 0.17;
 
 // atan2 to ~1e-5 rad from a minimax polynomial of atan on [0, 1]: the projection needs one
-// per point and iteration, and std::atan2 would be most of the matcher's time.
+// per point and iteration, and std::atan2 would be most of the matcher's time. Selects
+// instead of branches (0/0 at the origin is computed, then replaced) let the loop vectorise.
 inline float FastAtan2(float y, float x) {
   const float ax = std::abs(x);
   const float ay = std::abs(y);
   const float big = std::max(ax, ay);
-  if (big == 0.0f) return 0.0f;
   const float t = std::min(ax, ay) / big;
   const float t2 = t * t;
-  float a =
+  const float a =
       t *
       (0.99997726f +
        t2 * (-0.33262347f +
              t2 * (0.19354346f + t2 * (-0.11643287f + t2 * (0.05265332f + t2 * -0.01172120f)))));
-  if (ay > ax) a = 1.57079632679f - a;
-  if (x < 0.0f) a = 3.14159265359f - a;
-  return y < 0.0f ? -a : a;
+  const float a_octant = ay > ax ? 1.57079632679f - a : a;
+  const float a_half = x < 0.0f ? 3.14159265359f - a_octant : a_octant;
+  const float angle = y < 0.0f ? -a_half : a_half;
+  return big == 0.0f ? 0.0f : angle;
+}
+
+// Sums, for kLanes consecutive bearing shifts at once, the capped range differences of
+// every stride-th bearing i < n: lane l pairs reference[i + kReferenceStep l] with
+// projected[i + kProjectedStep l]. A pair with a side missing (NaN reference, inf
+// projection) has a non-finite difference and adds 0, which leaves the sum unchanged. Each
+// lane sums in the order one shift at a time would, so the sums are the same, but the
+// lanes vectorise.
+template <int kReferenceStep, int kProjectedStep>
+void SumShiftedDifferences(const float* reference, const float* projected, int n, int stride,
+                           float cap, float* sum_out, int* count_out) {
+  float sum[kLanes] = {};
+  int count[kLanes] = {};
+  for (int i = 0; i < n; i += stride) {
+    // Kept a loop: unrolled, GCC no longer vectorises it across the lanes.
+#pragma GCC unroll 1
+    for (int l = 0; l < kLanes; ++l) {
+      const float d =
+          std::abs(reference[i + kReferenceStep * l] - projected[i + kProjectedStep * l]);
+      const bool paired = d < kNone;
+      sum[l] += paired ? std::min(d, cap) : 0.0f;
+      count[l] += paired;
+    }
+  }
+  std::copy(sum, sum + kLanes, sum_out);
+  std::copy(count, count + kLanes, count_out);
 }
 
 // PSM works in laser frames; callers speak robot frames. T_laser = T_rl^-1 T_robot T_rl.
@@ -83,7 +114,8 @@ void PolarScanMatcher::UpdateBearingTables(const PolarScan& scan) {
   }
   table_angle_min_ = scan.angle_min_rad;
   table_increment_ = scan.angle_increment_rad;
-  projected_.resize(n);
+  padded_projected_.assign(n + 2 * kPadding, kNone);
+  padded_reference_.assign(n + 2 * kPadding, kNaN);
   projected_u_.resize(n);
   projected_r_.resize(n);
 }
@@ -95,33 +127,39 @@ void PolarScanMatcher::UpdateBearingTables(const PolarScan& scan) {
 // from the reference pose and is not used.
 void PolarScanMatcher::Project(const PolarScan& current, const Pose2& T) {
   const int n = current.size();
-  std::fill(projected_.begin(), projected_.end(), kNone);
+  float* const projected = padded_projected_.data() + kPadding;
+  std::fill(projected, projected + n, kNone);
   const float c = static_cast<float>(std::cos(T.yaw));
   const float s = static_cast<float>(std::sin(T.yaw));
   const float tx = static_cast<float>(T.x);
   const float ty = static_cast<float>(T.y);
   const float angle_min = static_cast<float>(current.angle_min_rad);
   const float inverse_increment = static_cast<float>(1.0 / current.angle_increment_rad);
+  const float* const x = current.x_m.data();
+  const float* const y = current.y_m.data();
+  float* const r = projected_r_.data();
+  float* const u = projected_u_.data();
+  // All points, usable or not (the others are never read): without a branch it vectorises.
   for (int i = 0; i < n; ++i) {
-    if (!current.IsValid(i)) continue;
-    const float px = c * current.x_m[i] - s * current.y_m[i] + tx;
-    const float py = s * current.x_m[i] + c * current.y_m[i] + ty;
-    projected_r_[i] = std::sqrt(px * px + py * py);
-    projected_u_[i] = (FastAtan2(py, px) - angle_min) * inverse_increment;
+    const float px = c * x[i] - s * y[i] + tx;
+    const float py = s * x[i] + c * y[i] + ty;
+    r[i] = std::sqrt(px * px + py * py);
+    u[i] = (FastAtan2(py, px) - angle_min) * inverse_increment;
   }
   const float half_turn = 0.5f * n;  // a jump this large in bearing index is a wrap-around
   for (int i = 1; i < n; ++i) {
     if (!current.IsValid(i) || current.segment[i] != current.segment[i - 1]) continue;
-    const float u0 = projected_u_[i - 1];
-    const float u1 = projected_u_[i];
+    const float u0 = u[i - 1];
+    const float u1 = u[i];
     if (!(u1 > u0) || u1 - u0 > half_turn) continue;  // seen from behind, or wrapped
-    const float r0 = projected_r_[i - 1];
-    const float slope = (projected_r_[i] - r0) / (u1 - u0);
     const int first = std::max(0, static_cast<int>(std::ceil(u0)));
     const int last = std::min(n - 1, static_cast<int>(std::floor(u1)));
+    if (first > last) continue;  // no reference bearing between the two: skip the division
+    const float r0 = r[i - 1];
+    const float slope = (r[i] - r0) / (u1 - u0);
     for (int j = first; j <= last; ++j) {
-      const float r = r0 + slope * (static_cast<float>(j) - u0);
-      if (r < projected_[j]) projected_[j] = r;
+      const float range = r0 + slope * (static_cast<float>(j) - u0);
+      if (range < projected[j]) projected[j] = range;
     }
   }
 }
@@ -131,35 +169,47 @@ void PolarScanMatcher::Project(const PolarScan& current, const Pose2& T) {
 // too far shows its features k bearings higher, hence the minus sign.
 double PolarScanMatcher::OrientationStep(const PolarScan& reference, int window,
                                          double max_error) const {
+  static_assert(kPadding >= kMaxWindow + kLanes, "shifted reads must stay in the padding");
   const int n = reference.size();
   const float cap = static_cast<float>(max_error);
   const int min_pairs = std::max(3, options_.min_associated / 2);
-  double best_error = std::numeric_limits<double>::infinity();
-  int best_k = 0;
   // e(k) for k in [-window, window], kept for the parabola; window is small (<= ~100).
-  double errors[2 * 256 + 1];
-  window = std::min(window, 256);
+  double errors[2 * kMaxWindow + 1];
+  window = std::min(window, kMaxWindow);
   // A wide search on a dense scan samples every stride-th bearing (about 180 of them):
   // the coarse minimum only has to fall in the fine search's basin, and it costs
   // (2 window + 1) x bearings otherwise.
   const int stride = window > 16 ? std::max(1, n / 180) : 1;
   const int min_sampled_pairs = std::max(3, min_pairs / stride);
-  for (int k = -window; k <= window; ++k) {
-    float sum = 0.0f;
-    int count = 0;
-    const int j_begin = std::max(0, -k);
-    const int j_end = std::min(n, n - k);
-    for (int j = j_begin; j < j_end; j += stride) {
-      const float projected = projected_[j + k];
-      if (projected == kNone || !reference.IsValid(j)) continue;
-      sum += std::min(std::abs(reference.range_m[j] - projected), cap);
-      ++count;
+  // Shift k pairs reference bearing j with projected bearing j + k, for j = j0, j0 + stride,
+  // ... where j0 = max(0, -k). The padding stands in for the bearings outside the scan.
+  // For k >= 0 the sampled j do not depend on k; for k < 0 the sampled j + k do not.
+  const float* const reference_range = padded_reference_.data() + kPadding;
+  const float* const projected_range = projected();
+  const auto shift_block = [&](int k_first, int k_last) {
+    float sum[kLanes] = {};
+    int count[kLanes] = {};
+    if (k_first < 0) {
+      SumShiftedDifferences<-1, 0>(reference_range - k_first, projected_range, n, stride, cap, sum,
+                                   count);
+    } else {
+      SumShiftedDifferences<0, 1>(reference_range, projected_range + k_first, n, stride, cap, sum,
+                                  count);
     }
-    const double e =
-        count >= min_sampled_pairs ? sum / count : std::numeric_limits<double>::infinity();
-    errors[k + window] = e;
-    if (e < best_error) {
-      best_error = e;
+    for (int k = k_first; k <= std::min(k_last, k_first + kLanes - 1); ++k) {
+      const int l = k - k_first;
+      errors[k + window] = count[l] >= min_sampled_pairs ? sum[l] / count[l]
+                                                         : std::numeric_limits<double>::infinity();
+    }
+  };
+  for (int k = -window; k < 0; k += kLanes) shift_block(k, -1);
+  for (int k = 0; k <= window; k += kLanes) shift_block(k, window);
+
+  double best_error = std::numeric_limits<double>::infinity();
+  int best_k = 0;
+  for (int k = -window; k <= window; ++k) {
+    if (errors[k + window] < best_error) {
+      best_error = errors[k + window];
       best_k = k;
     }
   }
@@ -181,11 +231,12 @@ double PolarScanMatcher::OrientationStep(const PolarScan& reference, int window,
 bool PolarScanMatcher::TranslationStep(const PolarScan& reference, double max_error,
                                        double weight_c, Eigen::Vector2d* delta) const {
   const int n = reference.size();
+  const float* const projected_range = projected();
   double a00 = 0.0, a01 = 0.0, a11 = 0.0, b0 = 0.0, b1 = 0.0;
   int count = 0;
   for (int j = 0; j < n; ++j) {
-    if (projected_[j] == kNone || !reference.IsValid(j)) continue;
-    const double dr = reference.range_m[j] - projected_[j];
+    if (projected_range[j] == kNone || !reference.IsValid(j)) continue;
+    const double dr = reference.range_m[j] - projected_range[j];
     if (std::abs(dr) > max_error) continue;
     const double w = weight_c / (dr * dr + weight_c);
     const double h0 = cos_[j];
@@ -221,9 +272,10 @@ PolarScanMatcher::LineSystem PolarScanMatcher::AccumulateLineSystem(const PolarS
                                                                     double weight_c) const {
   LineSystem system;
   const int n = reference.size();
+  const float* const projected_range = projected();
   for (int j = 0; j < n; ++j) {
-    if (projected_[j] == kNone || !reference.IsValid(j)) continue;
-    const double dr = reference.range_m[j] - projected_[j];
+    if (projected_range[j] == kNone || !reference.IsValid(j)) continue;
+    const double dr = reference.range_m[j] - projected_range[j];
     if (std::abs(dr) > max_error) continue;
     system.sum_abs_m += std::abs(dr);
     ++system.associated;
@@ -290,11 +342,12 @@ double PolarScanMatcher::FitError(const PolarScan& reference, const PolarScan& c
   if (!reference.SameGeometry(current) || reference.size() < 3) return cap;
   UpdateBearingTables(reference);
   Project(current, RobotToLaser(T_ref_cur, reference.T_robot_laser));
+  const float* const projected_range = projected();
   double sum = 0.0;
   int count = 0;
   for (int j = 0; j < reference.size(); ++j) {
-    if (projected_[j] == kNone || !reference.IsValid(j)) continue;
-    sum += std::min<double>(std::abs(reference.range_m[j] - projected_[j]), cap);
+    if (projected_range[j] == kNone || !reference.IsValid(j)) continue;
+    sum += std::min<double>(std::abs(reference.range_m[j] - projected_range[j]), cap);
     ++count;
   }
   return count > 0 ? sum / count : cap;
@@ -314,6 +367,9 @@ PsmResult PolarScanMatcher::Match(const PolarScan& reference, const PolarScan& c
     return result;
   }
   UpdateBearingTables(reference);
+  float* const reference_range = padded_reference_.data() + kPadding;
+  for (int j = 0; j < reference.size(); ++j)
+    reference_range[j] = reference.IsValid(j) ? reference.range_m[j] : kNaN;
 
   const Pose2& T_rl = reference.T_robot_laser;
   Pose2 T = RobotToLaser(guess, T_rl);

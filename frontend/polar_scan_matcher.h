@@ -99,14 +99,22 @@ class PolarScanMatcher {
   void Finish(const PolarScan& reference, const Pose2& T_lref_lcur, double max_error,
               double weight_c, PsmResult* result) const;
 
+  // Projected current range per reference bearing (inf: none).
+  const float* projected() const { return padded_projected_.data() + kPadding; }
+
+  // Bearings of padding on either side of the padded buffers: the orientation search reads
+  // shifted bearings (up to its largest window plus one block of shifts) without bounds tests.
+  static constexpr int kPadding = 264;
+
   const PsmOptions options_;
   std::vector<float> cos_;
   std::vector<float> sin_;
   double table_angle_min_ = 0.0;
   double table_increment_ = 0.0;
-  std::vector<float> projected_;    // projected current range per reference bearing (inf: none)
-  std::vector<float> projected_u_;  // per current point: fractional reference bearing
-  std::vector<float> projected_r_;  // per current point: range from the reference origin
+  std::vector<float> padded_projected_;  // projected(), with kPadding of inf either side
+  std::vector<float> padded_reference_;  // per Match: reference range if usable, else NaN
+  std::vector<float> projected_u_;       // per current point: fractional reference bearing
+  std::vector<float> projected_r_;       // per current point: range from the reference origin
 };
 
 }  // namespace hslam::frontend
