@@ -1,5 +1,6 @@
 // Polar Scan Matching speed: one match of a simulated office scan pair per iteration, for
-// the three laser presets (181, 682 and 1081 beams), and the preprocessing alone.
+// the three laser presets (181, 682 and 1081 beams) and an LMS200 at 0.5° (361 beams, as
+// in Freiburg 079), and the preprocessing alone.
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -27,6 +28,7 @@ std::vector<Pair> MakePairs(int beams, int count) {
   BuiltinWorld office;
   MakeBuiltinWorld("office", &office);
   LaserOptions laser = MakeLaserOptions(PresetFor(beams));
+  laser.beams = beams;  // 361: the LMS200 at half-degree resolution
   std::mt19937_64 rng(1);
   std::vector<Pair> pairs(count);
   for (int i = 0; i < count; ++i) {
@@ -59,7 +61,7 @@ void BM_PsmMatch(benchmark::State& state) {
   state.counters["beams"] = static_cast<double>(pairs[0].reference_scan.size());
   state.counters["converged_%"] = 100.0 * converged / state.iterations();
 }
-BENCHMARK(BM_PsmMatch)->Arg(181)->Arg(682)->Arg(1081)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PsmMatch)->Arg(181)->Arg(361)->Arg(682)->Arg(1081)->Unit(benchmark::kMicrosecond);
 
 void BM_PsmPrepare(benchmark::State& state) {
   const std::vector<Pair> pairs = MakePairs(static_cast<int>(state.range(0)), 4);
@@ -72,7 +74,7 @@ void BM_PsmPrepare(benchmark::State& state) {
     i = (i + 1) % pairs.size();
   }
 }
-BENCHMARK(BM_PsmPrepare)->Arg(181)->Arg(682)->Arg(1081)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PsmPrepare)->Arg(181)->Arg(361)->Arg(682)->Arg(1081)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace hslam::frontend
