@@ -19,7 +19,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +26,7 @@
 #include <unordered_set>
 
 #include "backend/internal/linear_initial_guess.h"
+#include "core/resource_usage.h"
 
 namespace hslam::backend {
 namespace {
@@ -318,7 +318,7 @@ Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
     if (summary != nullptr) *summary = result;
     return Status::Ok();
   }
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch stopwatch;
   if (!optimized_ && num_nodes() >= options_.linear_initial_guess_min_nodes)
     result.linear_initial_guess = TryLinearInitialGuess();
   optimized_ = true;
@@ -334,7 +334,7 @@ Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
   result.iterations = ceres_summary.num_successful_steps + ceres_summary.num_unsuccessful_steps;
   result.initial_cost = ceres_summary.initial_cost;
   result.final_cost = ceres_summary.final_cost;
-  result.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.time_s = stopwatch.ElapsedSeconds();
   result.converged = ceres_summary.termination_type == ceres::CONVERGENCE;
   result.message = ceres_summary.message;
   if (summary != nullptr) *summary = result;

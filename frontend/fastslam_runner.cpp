@@ -77,8 +77,8 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
         return s;
     if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
     if (progress != nullptr) (*progress)(static_cast<int>(scan_number), total);
-    if (track_stats != nullptr) *track_stats = odometry.stats();
   }
+  if (track_stats != nullptr) *track_stats = odometry.stats();
   return Status::Ok();
 }
 

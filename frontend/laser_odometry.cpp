@@ -187,6 +187,11 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     if (usable && !gated && last_match_.ok() && from_odometry && raw && reference_raw_odometry_) {
       calibration_.Observe(Between(*reference_raw_odometry_, *raw), last_match_.T_ref_cur,
                            !last_match_.corridor);
+      stats_.calibration_samples = calibration_.samples();
+      stats_.calibration_outliers = calibration_.outliers();
+      stats_.odometry_scale = calibration_.scale();
+      stats_.odometry_turn_gain = calibration_.turn_gain();
+      stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
     }
     std::swap(reference_, current_);
     reference_pose_ = pose;
@@ -195,11 +200,6 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     ++stats_.reference_updates;
   }
   last_odometry_ = odom;
-  stats_.calibration_samples = calibration_.samples();
-  stats_.calibration_outliers = calibration_.outliers();
-  stats_.odometry_scale = calibration_.scale();
-  stats_.odometry_turn_gain = calibration_.turn_gain();
-  stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
   previous_pose_ = last_pose_;
   previous_time_s_ = last_time_s_;
   last_pose_ = pose;
