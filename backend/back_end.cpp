@@ -16,6 +16,10 @@ Eigen::Matrix3d DiagonalCovariance(double sigma_m, double sigma_rad) {
 
 Eigen::Matrix3d Symmetric(const Eigen::Matrix3d& m) { return 0.5 * (m + m.transpose()); }
 
+// Rounds of optimising and throwing out loop edges in Finish; each round only disables
+// edges, so a few suffice.
+constexpr int kFinalRounds = 3;
+
 }  // namespace
 
 bool BackEndOptions::IsValid(std::string* why) const {
@@ -203,19 +207,23 @@ Status BackEnd::SearchLoops(Update* update) {
   const bool spaced = keyframes - keyframes_at_optimization_ >=
                       options_.optimize_spacing * static_cast<double>(keyframes);
   if (spaced && (urgent_pending_ || pending_loops_ >= options_.optimize_every_loops)) {
-    if (Status s = Optimize(options_.incremental_max_iterations); !s.ok()) return s;
+    // One round: the loop edges it throws out are out of the next optimisation, at most
+    // optimize_spacing of the graph later. A second round, as costly as the first, nearly
+    // always ran on a long run (most optimisations throw out an edge) for little gain:
+    // the Cauchy loss has already down-weighted the edges it throws out.
+    if (Status s = Optimize(options_.incremental_max_iterations, 1); !s.ok()) return s;
     update->optimized = true;
   }
   return Status::Ok();
 }
 
-Status BackEnd::Optimize(int max_iterations) {
+Status BackEnd::Optimize(int max_iterations, int max_rounds) {
   pending_loops_ = 0;
   urgent_pending_ = false;
   keyframes_at_optimization_ = static_cast<int>(keyframes_.size());
   // Optimise, throw out the loop edges the result cannot explain, and optimise again
-  // without them (at most a few rounds: each round only disables edges).
-  for (int round = 0; round < 3; ++round) {
+  // without them (at most max_rounds rounds: each round only disables edges).
+  for (int round = 0; round < max_rounds; ++round) {
     PoseGraphSummary summary;
     if (Status s = graph_.Optimize(&summary, max_iterations); !s.ok()) return s;
     ++stats_.optimizations;
@@ -281,7 +289,7 @@ Status BackEnd::Finish() {
   // Once more to convergence, with no iteration cap, when the graph has loops at all:
   // the optimisations during the run may have stopped at their cap.
   if (stats_.loops_added == 0) return Status::Ok();
-  return Optimize(0);
+  return Optimize(0, kFinalRounds);
 }
 
 }  // namespace hslam::backend

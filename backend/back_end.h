@@ -71,7 +71,8 @@ struct BackEndOptions {
   // and a graph torn between inconsistent closures otherwise takes 30-40 iterations.
   int incremental_max_iterations = 10;
   // After an optimisation, loop edges whose chi-square still exceeds this are disabled as
-  // false closures (3 degrees of freedom: 16.3 is the 99.9 % quantile).
+  // false closures (3 degrees of freedom: 16.3 is the 99.9 % quantile). During the run
+  // the next optimisation goes without them; Finish optimises again at once.
   double reject_chi2 = 16.3;
 
   bool IsValid(std::string* why) const;
@@ -136,7 +137,9 @@ class BackEnd {
                  const PoseGraphEdge* sequential);
   PoseGraphEdge SequentialEdge(const LaserScan& scan, const Pose2& motion);
   Status SearchLoops(Update* update);
-  Status Optimize(int max_iterations);
+  // Up to max_rounds rounds of optimising and disabling the loop edges that fail
+  // reject_chi2; max_iterations as PoseGraph2D::Optimize's.
+  Status Optimize(int max_iterations, int max_rounds);
   // A verified closure waiting for (or already with) a consistent partner.
   struct Hypothesis {
     LoopClosure closure;
