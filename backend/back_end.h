@@ -62,10 +62,13 @@ struct BackEndOptions {
   double optimize_chi2 = 9.0;
   int optimize_every_loops = 25;
   // After an optimisation the next one (urgent or not) waits for at least this share of
-  // the graph's keyframes to be added: a full optimisation costs in proportion to the
-  // graph, so spacing them in proportion keeps the cost per keyframe flat over a long run
-  // (0: no spacing).
-  double optimize_spacing = 0.01;
+  // the graph's keyframes to be added: a full optimisation costs at least in proportion to
+  // the graph, so spacing them in proportion keeps the cost per keyframe from growing with
+  // it (0: no spacing). It grows faster on a long run, as loop edges pile up on the laps
+  // driven again (5 laps: 7x the time per solve for 3.3x the keyframes); 1.5 % rather
+  // than 1 % takes a third off that run's late optimisations, the relation errors on the
+  // shared logs unchanged.
+  double optimize_spacing = 0.015;
   // Iteration limit of the optimisations during the run (0: graph.max_iterations, which
   // the final one in Finish always uses): the next one continues from where it stopped,
   // and a graph torn between inconsistent closures otherwise takes 30-40 iterations.

@@ -286,7 +286,7 @@ backend:
   # ... otherwise the graph is optimised every this many loop edges (and at the end).
   optimize_every_loops: 25
   # Optimisations wait for this share of the graph's keyframes to be added (0: none).
-  optimize_spacing: 0.01
+  optimize_spacing: 0.015
   # Iteration limit of the optimisations during the run (0: graph.max_iterations).
   incremental_max_iterations: 10
   # After optimising, loop edges with a chi-square above this are disabled (3 dof).
