@@ -104,6 +104,7 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   count("loops_refused_refinement",
         static_cast<double>(stats.search.moved + stats.search.few_inliers));
   count("loops_verified", static_cast<double>(stats.search.found));
+  count("loop_submaps_built", static_cast<double>(stats.search.submaps_built));
   count("loops_inconsistent", stats.loops_inconsistent);
   count("loops_lone", stats.loops_lone);
   count("loops_added", stats.loops_added);

@@ -86,7 +86,7 @@ class CorrelationGrid {
   double resolution_m() const { return resolution_m_; }
   const mapping::CellBox& box() const { return box_; }
   int known_cells() const { return known_cells_; }
-  int levels() const { return static_cast<int>(levels_.size()); }
+  int levels() const { return level_count_; }
   // The score (0..kMaxValue) of grid cell `cell` at level `level` (0 is the fine grid):
   // the max of the fine scores over [cell, cell + 2^level) in x and y. A bad level aborts.
   int Value(int level, const mapping::CellIndex& cell) const;
@@ -108,7 +108,8 @@ class CorrelationGrid {
   int pad_ = 0;
   int stride_ = 0;
   int rows_ = 0;
-  std::vector<std::vector<std::uint8_t>> levels_;
+  std::vector<std::vector<std::uint8_t>> levels_;  // the first level_count_ in use
+  int level_count_ = 0;
   std::vector<float> scratch_;  // smoothing passes
   // Score of each cell value (bits 0-14), for the outside value value_table_outside_.
   std::vector<std::uint8_t> value_table_;

@@ -98,6 +98,11 @@ std::vector<int> LoopCloser::Candidates(const std::vector<Keyframe>& keyframes,
   return chosen;
 }
 
+void LoopCloser::InvalidateSubmaps() {
+  for (Submap& submap : submaps_) spare_correlations_.push_back(std::move(submap.correlation));
+  submaps_.clear();
+}
+
 const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyframes,
                                                const std::vector<Pose2>& poses, int center,
                                                bool wide) {
@@ -107,9 +112,20 @@ const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyf
       return submaps_.front();
     }
   }
-  if (static_cast<int>(submaps_.size()) >= options_.cached_submaps) submaps_.pop_back();
+  // The least recently used submap makes room; its correlation grid is rebuilt in place.
+  if (static_cast<int>(submaps_.size()) >= options_.cached_submaps) {
+    spare_correlations_.push_back(std::move(submaps_.back().correlation));
+    submaps_.pop_back();
+  }
+  std::unique_ptr<CorrelationGrid> correlation;
+  if (spare_correlations_.empty()) {
+    correlation = std::make_unique<CorrelationGrid>(options_.correlation_grid);
+  } else {
+    correlation = std::move(spare_correlations_.back());
+    spare_correlations_.pop_back();
+  }
   submaps_.push_front(Submap{center, wide, mapping::OccupancyGrid(SubmapGridOptions(options_)),
-                             std::make_unique<CorrelationGrid>(options_.correlation_grid)});
+                             std::move(correlation)});
   Submap& submap = submaps_.front();
   // The neighbours nearest in path first, within submap_travel_m, in the centre's frame.
   const double centre_travel = keyframes[center].travelled_m;

@@ -56,9 +56,12 @@ struct LoopClosureOptions {
   // submap (1: one submap per candidate). The wide search uses the candidate's own.
   int submap_stride = 4;
   // Cell size and insertion range of the submaps; submaps are cached (LRU) this many.
+  // Each submap holds megabytes of correlation grid (8 of them took the ACES run from
+  // 142 to 186 MiB once their grids were kept for reuse) and the cache saves few builds:
+  // 3 % of the long run's, 40 % of Intel's, where 8 would save 6 % more.
   double submap_resolution_m = 0.05;
   double submap_max_range_m = 15.0;
-  int cached_submaps = 8;
+  int cached_submaps = 4;
   // Searches: the narrow one while the search radius is at most its linear window, the
   // wide one (metres of drift, ±30°) beyond.
   CorrelativeScanMatcherOptions narrow_search{2.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
@@ -125,7 +128,7 @@ class LoopCloser {
 
   // Submaps are built in their centre keyframe's frame from relative poses; after an
   // optimisation has moved the keyframes relative to each other they must be rebuilt.
-  void InvalidateSubmaps() { submaps_.clear(); }
+  void InvalidateSubmaps();
 
  private:
   struct Submap {
@@ -148,6 +151,11 @@ class LoopCloser {
   frontend::ScanToMapMatcher refiner_;
   mapping::LocalDistanceMap distance_map_;
   std::list<Submap> submaps_;  // most recently used first
+  // Correlation grids of evicted or invalidated submaps, rebuilt in place for the next
+  // ones (submaps_ and these hold at most cached_submaps together): fresh, a wide
+  // search's levels (megabytes) cost more in page faults and zeroing than the build
+  // itself, and an optimisation invalidates every submap.
+  std::vector<std::unique_ptr<CorrelationGrid>> spare_correlations_;
   std::vector<Eigen::Vector2d> points_;
   frontend::ScanPoints refine_points_;
   LoopClosureStats stats_;

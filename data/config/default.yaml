@@ -338,7 +338,7 @@ backend:
     # Submap insertion range (metres).
     submap_max_range_m: 15.0
     # Submaps kept built (least recently used out).
-    cached_submaps: 8
+    cached_submaps: 4
     # Refused: the fine refinement moved farther than this from the lattice match (metres).
     max_refinement_shift_m: 0.15
     # Refused: fewer than this share of the refined points lie near the submap's walls.

@@ -131,8 +131,9 @@ TEST(CorrelationGridTest, LevelsHoldTheMaxOfTheFineCellsTheyCover) {
 }
 
 TEST(CorrelationGridTest, RebuildingMatchesAFreshBuild) {
-  // A rebuild reuses the buffers (and the cell value table): whatever came before (a wider,
-  // deeper or smaller window, another outside value), every cell must read as when fresh.
+  // A rebuild reuses the buffers (and the cell value table) and refills only the cells its
+  // levels do not compute: whatever came before (a wider, deeper, smaller or empty window,
+  // another outside value), every cell must read as when fresh.
   std::mt19937_64 rng(2);
   std::uniform_int_distribution<int> cell(-10, 60);
   std::uniform_real_distribution<double> log_odds(-2.0, 3.5);
@@ -148,7 +149,8 @@ TEST(CorrelationGridTest, RebuildingMatchesAFreshBuild) {
   wide.linear_window_m = 1.0;
   narrow.branch_and_bound_depth = 4;
   narrow.linear_window_m = 0.4;
-  const mapping::CellBox small{{0, 0}, {20, 15}}, large{{-10, -5}, {60, 55}};
+  const mapping::CellBox small{{0, 0}, {20, 15}}, large{{-10, -5}, {60, 55}},
+      empty{{0, 0}, {-1, -1}};
   struct Build {
     const mapping::OccupancyGrid* grid;
     mapping::CellBox box;
@@ -156,7 +158,8 @@ TEST(CorrelationGridTest, RebuildingMatchesAFreshBuild) {
   };
   const std::vector<Build> builds = {{&occupancy, large, wide},   {&occupancy, small, narrow},
                                      {&occupancy, large, narrow}, {&other, small, wide},
-                                     {&occupancy, small, wide},   {&occupancy, large, wide}};
+                                     {&occupancy, small, wide},   {&occupancy, large, wide},
+                                     {&occupancy, empty, wide},   {&occupancy, large, narrow}};
   CorrelationGrid reused;
   for (size_t b = 0; b < builds.size(); ++b) {
     const Build& build = builds[b];
