@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 #include <unordered_set>
 
@@ -342,14 +343,10 @@ Status PoseGraph2D::Optimize(PoseGraphSummary* summary, int max_iterations) {
 }
 
 double PoseGraph2D::Cost() const {
+  // Ceres' own evaluation of the problem (the disabled edges are out of it), on one thread.
   double cost = 0.0;
-  for (int i = 0; i < num_edges(); ++i) {
-    if (edges_[i].residual == nullptr) continue;
-    double rho[3] = {EdgeResidualChi2(i), 1.0, 0.0};
-    if (edges_[i].edge.kind == PoseGraphEdge::kLoop && loop_loss_ != nullptr)
-      loop_loss_->Evaluate(rho[0], rho);
-    cost += 0.5 * rho[0];
-  }
+  if (!problem_->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr))
+    return std::numeric_limits<double>::infinity();
   return cost;
 }
 

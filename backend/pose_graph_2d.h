@@ -164,7 +164,8 @@ class PoseGraph2D {
   const NodeState& NodeById(int id) const;
   void CheckEdgeIndex(int index) const;
   void AddResidual(EdgeState* edge);
-  // Ceres' cost at the current poses: 1/2 sum rho(|r|^2) over the enabled edges.
+  // Ceres' cost at the current poses: 1/2 sum rho(|r|^2) over the enabled edges
+  // (infinite when the problem cannot be evaluated there).
   double Cost() const;
   // Moves the nodes to the linear initial guess when it lowers Cost(); true if it did.
   bool TryLinearInitialGuess();
