@@ -183,31 +183,26 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
     }
   }
 
-  // Every level is outside_value_ but where its loop below writes: level h the windows
-  // starting in [-(2^h - 1), width) × [-(2^h - 1), height). Only the rest is filled: the
-  // padding is most of a level, but a wide search's level holds megabytes.
   // Levels beyond this build's depth keep their buffers for a deeper build to come.
   if (static_cast<int>(levels_.size()) < levels) levels_.resize(levels);
   level_count_ = levels;
+  // Every level is outside_value_ but where its loop below writes: level h the windows
+  // starting in [-(2^h - 1), width) × [-(2^h - 1), height). Only the rest is filled: the
+  // padding is most of a level, but a wide search's level holds megabytes.
   const size_t total = static_cast<size_t>(stride) * rows_;
   for (int h = 0; h < levels; ++h) {
     std::vector<std::uint8_t>& level = levels_[h];
     level.resize(total);
-    const int first = pad - ((1 << h) - 1);  // first written row and column
-    const int written_rows = height == 0 ? 0 : height + (1 << h) - 1;
-    const int written_cols = width == 0 ? 0 : width + (1 << h) - 1;
     std::uint8_t* data = level.data();
-    if (written_rows == 0) {
-      std::fill(data, data + total, outside);
-      continue;
-    }
+    const int first = pad - ((1 << h) - 1);  // first written row and column
+    const int end_row = pad + height, end_col = pad + width;
     std::fill(data, data + static_cast<size_t>(first) * stride, outside);
-    for (int row = first; row < first + written_rows; ++row) {
+    for (int row = first; row < end_row; ++row) {
       std::uint8_t* line = data + static_cast<size_t>(row) * stride;
       std::fill(line, line + first, outside);
-      std::fill(line + first + written_cols, line + stride, outside);
+      std::fill(line + end_col, line + stride, outside);
     }
-    std::fill(data + static_cast<size_t>(first + written_rows) * stride, data + total, outside);
+    std::fill(data + static_cast<size_t>(end_row) * stride, data + total, outside);
   }
   for (int y = 0; y < height; ++y) {
     std::uint8_t* out = levels_[0].data() + static_cast<size_t>(y + pad) * stride + pad;
