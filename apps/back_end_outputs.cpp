@@ -103,6 +103,8 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   count("loops_matched", static_cast<double>(stats.search.matched));
   count("loops_refused_refinement",
         static_cast<double>(stats.search.moved + stats.search.few_inliers));
+  count("loops_checked_two_way", static_cast<double>(stats.search.two_way_checks));
+  count("loops_refused_two_way", static_cast<double>(stats.search.refused_two_way));
   count("loops_verified", static_cast<double>(stats.search.found));
   count("loop_submaps_built", static_cast<double>(stats.search.submaps_built));
   count("loops_inconsistent", stats.loops_inconsistent);

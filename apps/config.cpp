@@ -425,6 +425,11 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
          "Loop edge covariance: this * H^-1 of the refinement ...");
   Number("floor_sigma_m", &l->floor_sigma_m, "... plus this sigma squared (metres) ...");
   Number("floor_sigma_rad", &l->floor_sigma_rad, "... and this (radians) on the diagonal.");
+  Number("two_way_min_shift_m", &l->two_way_min_shift_m,
+         "A closure moving the keyframe farther than this from its estimate (metres) ...");
+  Number("two_way_tolerance_m", &l->two_way_tolerance_m,
+         "... is refused if the candidate's scan matched back lands farther (metres; 0: off) ...");
+  Number("two_way_tolerance_rad", &l->two_way_tolerance_rad, "... or turned this much.");
   Begin("narrow_search", "Branch-and-bound search while the search radius fits its window.");
   AddCorrelativeSearch(&l->narrow_search);
   End();

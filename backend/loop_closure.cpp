@@ -50,6 +50,8 @@ bool LoopClosureOptions::IsValid(std::string* why) const {
     return fail("min_inlier_fraction must be in [0, 1]");
   if (!(refinement_covariance_scale > 0.0 && floor_sigma_m > 0.0 && floor_sigma_rad > 0.0))
     return fail("loop edge covariance: scale and floor sigmas must be > 0");
+  if (!(two_way_min_shift_m >= 0.0 && two_way_tolerance_m >= 0.0 && two_way_tolerance_rad >= 0.0))
+    return fail("two_way_min_shift_m and the two-way tolerances must be >= 0");
   return true;
 }
 
@@ -58,7 +60,9 @@ LoopCloser::LoopCloser(const LoopClosureOptions& options)
       narrow_matcher_(options.narrow_search),
       wide_matcher_(options.wide_search),
       refiner_(options.refinement),
-      distance_map_(options.distance_map) {
+      distance_map_(options.distance_map),
+      own_{0, false, mapping::OccupancyGrid(SubmapGridOptions(options)),
+           std::make_unique<CorrelationGrid>(options.correlation_grid)} {
   std::string why;
   if (!options_.IsValid(&why)) {
     std::fprintf(stderr, "LoopCloser: invalid options: %s\n", why.c_str());
@@ -126,7 +130,17 @@ const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyf
   }
   submaps_.push_front(Submap{center, wide, mapping::OccupancyGrid(SubmapGridOptions(options_)),
                              std::move(correlation)});
-  Submap& submap = submaps_.front();
+  BuildSubmap(keyframes, poses, center, wide, &submaps_.front());
+  ++stats_.submaps_built;
+  return submaps_.front();
+}
+
+void LoopCloser::BuildSubmap(const std::vector<Keyframe>& keyframes,
+                             const std::vector<Pose2>& poses, int center, bool wide,
+                             Submap* submap) {
+  submap->center = center;
+  submap->wide = wide;
+  submap->grid = mapping::OccupancyGrid(SubmapGridOptions(options_));
   // The neighbours nearest in path first, within submap_travel_m, in the centre's frame.
   const double centre_travel = keyframes[center].travelled_m;
   std::vector<std::pair<double, int>> members;
@@ -147,36 +161,35 @@ const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyf
   const Pose2 T_center_world = poses[center].Inverse();
   for (const auto& member : members) {
     const int i = member.second;
-    submap.grid.InsertScan(*keyframes[i].scan, T_center_world * poses[i]);
+    submap->grid.InsertScan(*keyframes[i].scan, T_center_world * poses[i]);
   }
-  submap.correlation->Build(submap.grid, wide ? options_.wide_search : options_.narrow_search);
-  ++stats_.submaps_built;
-  return submap;
+  submap->correlation->Build(submap->grid, wide ? options_.wide_search : options_.narrow_search);
 }
 
 bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
-                        const Pose2& T_center_keyframe, bool wide, LoopClosure* closure) {
+                        const Pose2& T_center_keyframe, bool wide, LoopClosure* closure,
+                        LoopClosureStats* stats) {
   CorrelativeScanMatcher& matcher = wide ? wide_matcher_ : narrow_matcher_;
   matcher.SelectPoints(*keyframe.scan, &points_);
   const CorrelativeMatchResult coarse =
       matcher.Match(*submap.correlation, points_, T_center_keyframe);
   if (!coarse.matched()) return false;
-  ++stats_.matched;
+  ++stats->matched;
   refiner_.SelectPoints(*keyframe.scan, &refine_points_);
   const frontend::ScanToMapResult fine =
       RefineCorrelativeMatch(refiner_, submap.grid, refine_points_, coarse.pose, &distance_map_);
   // Not converged within the iteration limit is common at corners and not a refusal:
   // the shift and inlier checks below, and the graph's chi-square check, judge the pose.
-  stats_.not_converged += fine.converged ? 0 : 1;
+  stats->not_converged += fine.converged ? 0 : 1;
   if ((fine.pose.translation() - coarse.pose.translation()).norm() >
       options_.max_refinement_shift_m) {
-    ++stats_.moved;
+    ++stats->moved;
     return false;
   }
   const frontend::ScanFit fit =
       refiner_.Evaluate(refine_points_, distance_map_, fine.pose, frontend::LikelihoodModel{});
   if (fit.inlier_share < options_.min_inlier_fraction) {
-    ++stats_.few_inliers;
+    ++stats->few_inliers;
     return false;
   }
   const Eigen::Matrix3d information = fine.information;
@@ -207,6 +220,7 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
   // The wide search, after drift, verifies against the candidate's own submap: centred
   // up to two keyframes off, its closures come out up to 0.8 degrees wrong in the tests.
   const int stride = wide ? 1 : options_.submap_stride;
+  bool own_built = false;
   for (const int candidate : Candidates(keyframes, poses, current, radius)) {
     ++stats_.candidates;
     // The stride's keyframe nearest the candidate, unless that is too recent.
@@ -215,15 +229,37 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
         keyframes[current].travelled_m - keyframes[j].travelled_m < options_.min_travel_m)
       j = candidate / stride * stride;
     const Submap& submap = SubmapAt(keyframes, poses, j, wide);
+    const Pose2 estimate = poses[j].Inverse() * poses[current];
     LoopClosure closure;
-    if (!Verify(submap, keyframes[current], poses[j].Inverse() * poses[current], wide, &closure))
+    if (!Verify(submap, keyframes[current], estimate, wide, &closure, &stats_)) continue;
+    const double shift = (closure.edge.T_from_to.translation() - estimate.translation()).norm();
+    if (options_.two_way_tolerance_m > 0.0 && shift > options_.two_way_min_shift_m &&
+        !AgreesBack(keyframes, poses, current, j, closure, &own_built)) {
+      ++stats_.refused_two_way;
       continue;
+    }
     closure.edge.from = keyframes[j].id;
     closure.edge.to = keyframes[current].id;
     ++stats_.found;
     found.push_back(closure);
   }
   return found;
+}
+
+bool LoopCloser::AgreesBack(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                            int current, int j, const LoopClosure& closure, bool* own_built) {
+  if (!*own_built) {
+    BuildSubmap(keyframes, poses, current, false, &own_);
+    *own_built = true;
+  }
+  ++stats_.two_way_checks;
+  LoopClosureStats ignored;  // the match back's own refusals are not candidates' refusals
+  LoopClosure back;
+  if (!Verify(own_, keyframes[j], closure.edge.T_from_to.Inverse(), false, &back, &ignored))
+    return true;
+  const Pose2 difference = back.edge.T_from_to * closure.edge.T_from_to;
+  return difference.translation().norm() <= options_.two_way_tolerance_m &&
+         std::abs(difference.yaw) <= options_.two_way_tolerance_rad;
 }
 
 }  // namespace hslam::backend

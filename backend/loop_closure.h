@@ -29,10 +29,11 @@ struct LoopClosureOptions {
   double min_travel_m = 6.0;
   // Candidates lie within this distance of the new keyframe's estimate; the radius grows
   // with the path travelled since the last accepted closure (drift accumulates), up to
-  // max_search_radius_m.
+  // max_search_radius_m. The wide search's window covers the largest radius: a candidate
+  // that near says the estimate may be that far off (a 180 m corridor loop's end is 5 m off).
   double search_radius_m = 1.5;
   double search_radius_per_m = 0.05;
-  double max_search_radius_m = 6.0;
+  double max_search_radius_m = 8.0;
   // Every this many keyframes the wide search also runs over every candidate within
   // max_search_radius_m, whatever the drift since the last closure: that estimate says
   // nothing about the drift relative to a region last seen long ago (0: never).
@@ -65,7 +66,7 @@ struct LoopClosureOptions {
   // Searches: the narrow one while the search radius is at most its linear window, the
   // wide one (metres of drift, ±30°) beyond.
   CorrelativeScanMatcherOptions narrow_search{2.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
-  CorrelativeScanMatcherOptions wide_search{5.0, M_PI / 6.0, 10.0, 400, 20, 7, 0.66};
+  CorrelativeScanMatcherOptions wide_search{8.0, M_PI / 6.0, 10.0, 400, 20, 7, 0.66};
   CorrelationGridOptions correlation_grid;
   // Fine step: Gauss-Newton on the submap's distance map from the lattice match. A
   // refinement that moves farther than this from the lattice pose is refused.
@@ -83,19 +84,33 @@ struct LoopClosureOptions {
   double refinement_covariance_scale = 10.0;
   double floor_sigma_m = 0.03;
   double floor_sigma_rad = 0.01;
+  // Matched back: a closure that moves the new keyframe farther than two_way_min_shift_m
+  // from its estimate is refused when the candidate's own scan, matched by the narrow
+  // search against the new keyframe's submap (the keyframes just before it) from where the
+  // closure puts it, lands more than two_way_tolerance_m / _rad away. A submap is one-sided
+  // (unknown cells score lowest), so a corridor's look-alike pulls each match towards the
+  // other's coverage, the two directions opposite ways; a true match agrees both ways. On
+  // the 5-lap corridor-loop run the loop edges left in the graph more than 0.3 m off the
+  // ground truth fell from 29 of 591 to 9 of 622. A failed match back refuses nothing:
+  // the submap just before a keyframe may not see what the candidate saw. 0 tolerance: off.
+  double two_way_min_shift_m = 0.2;
+  double two_way_tolerance_m = 0.3;
+  double two_way_tolerance_rad = 0.05;
 
   bool IsValid(std::string* why) const;
 };
 
 // Counters of a LoopCloser, for report.json.
 struct LoopClosureStats {
-  std::int64_t candidates = 0;     // candidates verified
-  std::int64_t matched = 0;        // passed the branch-and-bound score
-  std::int64_t not_converged = 0;  // refinements stopped by the iteration limit (kept)
-  std::int64_t moved = 0;          // refused: the refinement moved too far
-  std::int64_t few_inliers = 0;    // refused: too few inliers after refinement
-  std::int64_t found = 0;          // passed the refinement too: returned as loop edges
-  std::int64_t submaps_built = 0;
+  std::int64_t candidates = 0;       // candidates verified
+  std::int64_t matched = 0;          // passed the branch-and-bound score
+  std::int64_t not_converged = 0;    // refinements stopped by the iteration limit (kept)
+  std::int64_t moved = 0;            // refused: the refinement moved too far
+  std::int64_t few_inliers = 0;      // refused: too few inliers after refinement
+  std::int64_t two_way_checks = 0;   // matched back against the new keyframe's submap
+  std::int64_t refused_two_way = 0;  // refused: the match back landed elsewhere
+  std::int64_t found = 0;            // passed every check: returned as loop edges
+  std::int64_t submaps_built = 0;    // candidates' submaps (not the match back's)
 };
 
 // A verified loop closure: the edge (from the candidate to the new keyframe) and its score.
@@ -142,8 +157,17 @@ class LoopCloser {
                               const std::vector<Pose2>& poses, int current, double radius) const;
   const Submap& SubmapAt(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
                          int center, bool wide);
+  // Fills `submap` (its grid fresh, its correlation grid rebuilt in place) with the
+  // keyframes around `center`.
+  void BuildSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                   int center, bool wide, Submap* submap);
+  // Matches `keyframe`'s scan against `submap` from T_center_keyframe; counts into `stats`.
   bool Verify(const Submap& submap, const Keyframe& keyframe, const Pose2& T_center_keyframe,
-              bool wide, LoopClosure* closure);
+              bool wide, LoopClosure* closure, LoopClosureStats* stats);
+  // True unless candidate j's scan, matched back against the submap of keyframe `current`
+  // (built once per Find: `own_built`), lands away from where `closure` puts it.
+  bool AgreesBack(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                  int current, int j, const LoopClosure& closure, bool* own_built);
 
   const LoopClosureOptions options_;
   CorrelativeScanMatcher narrow_matcher_;
@@ -156,6 +180,9 @@ class LoopCloser {
   // search's levels (megabytes) cost more in page faults and zeroing than the build
   // itself, and an optimisation invalidates every submap.
   std::vector<std::unique_ptr<CorrelationGrid>> spare_correlations_;
+  // The new keyframe's submap for the match back: outside the cache, since a submap centred
+  // on the newest keyframe lacks the keyframes after it that a later search would expect.
+  Submap own_;
   std::vector<Eigen::Vector2d> points_;
   frontend::ScanPoints refine_points_;
   LoopClosureStats stats_;

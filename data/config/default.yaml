@@ -316,7 +316,7 @@ backend:
     # ... growing by this per metre travelled since the last closure ...
     search_radius_per_m: 0.05
     # ... up to this (metres).
-    max_search_radius_m: 6.0
+    max_search_radius_m: 8.0
     # Every this many keyframes the wide search covers all of max_search_radius_m (0: never).
     wide_search_every: 4
     # While the last closure is less than this much path back (metres) ...
@@ -349,6 +349,12 @@ backend:
     floor_sigma_m: 0.03
     # ... and this (radians) on the diagonal.
     floor_sigma_rad: 0.01
+    # A closure moving the keyframe farther than this from its estimate (metres) ...
+    two_way_min_shift_m: 0.2
+    # ... is refused if the candidate's scan matched back lands farther (metres; 0: off) ...
+    two_way_tolerance_m: 0.3
+    # ... or turned this much.
+    two_way_tolerance_rad: 0.05
     # Branch-and-bound search while the search radius fits its window.
     narrow_search:
       # Translations searched: +- this around the estimate in x and y (metres).
@@ -368,7 +374,7 @@ backend:
     # Branch-and-bound search beyond: metres of drift, +-30 degrees.
     wide_search:
       # Translations searched: +- this around the estimate in x and y (metres).
-      linear_window_m: 5.0
+      linear_window_m: 8.0
       # Rotations searched: +- this around the estimate's heading (radians).
       angular_window_rad: 0.5235987755982988
       # Hits farther than this are not used (metres).

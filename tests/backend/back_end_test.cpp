@@ -9,7 +9,7 @@
 
 #include <cmath>
 
-#include "tests/backend/office_keyframes.h"
+#include "tests/backend/simulated_keyframes.h"
 
 namespace hslam::backend {
 namespace {

@@ -11,7 +11,7 @@
 #include "core/odometry_interpolation.h"
 #include "core/simulator.h"
 #include "evaluation/trajectory_metrics.h"
-#include "tests/backend/office_keyframes.h"
+#include "tests/backend/simulated_keyframes.h"
 
 namespace hslam::backend {
 namespace {

@@ -8,7 +8,7 @@
 #include <Eigen/LU>
 #include <cmath>
 
-#include "tests/backend/office_keyframes.h"
+#include "tests/backend/simulated_keyframes.h"
 
 namespace hslam::backend {
 namespace {
@@ -105,6 +105,53 @@ TEST(LoopCloserTest, ConsecutiveKeyframesShareSubmaps) {
   EXPECT_LT(shared.stats.submaps_built, 0.5 * own.stats.submaps_built);
   EXPECT_GT(own.right, 15);
   EXPECT_GE(shared.right, 0.8 * own.right);
+}
+
+TEST(LoopCloserTest, MatchingBackRefusesCorridorLookAlikes) {
+  // Along a corridor the keyframes 6-8 m back are candidates too (the wide search's
+  // radius); a door or two is all that tells the true offset from a look-alike one. The
+  // office test above has the check on too: it keeps the right closures there.
+  std::vector<Keyframe> all;
+  std::vector<Pose2> truth;
+  DriveKeyframes(CorridorLoopDrive(), &all, &truth);
+  ASSERT_GT(all.size(), 250u);
+  struct Outcome {
+    int right = 0, wrong = 0;
+    LoopClosureStats stats;
+  };
+  const auto run = [&](double tolerance_m) {
+    LoopClosureOptions options;
+    options.two_way_tolerance_m = tolerance_m;
+    LoopCloser closer(options);
+    Outcome outcome;
+    for (int k = 20; k < static_cast<int>(all.size()); k += 3) {
+      const std::vector<Keyframe> keyframes(all.begin(), all.begin() + k + 1);
+      std::vector<Pose2> estimate(truth.begin(), truth.begin() + k + 1);
+      // Drift: the newest keyframe's estimate 0.6 m ahead along the corridor.
+      estimate.back() = estimate.back() * Pose2(0.6, 0.0, 0.0);
+      for (const LoopClosure& closure : closer.Find(keyframes, estimate, k, 100.0, true)) {
+        const Pose2 error =
+            (truth[closure.edge.from].Inverse() * truth[k]).Inverse() * closure.edge.T_from_to;
+        outcome.right += error.Norm() < 0.05 && std::abs(error.yaw) < 0.5 * kDegree ? 1 : 0;
+        outcome.wrong += error.Norm() > 0.3 ? 1 : 0;
+      }
+    }
+    outcome.stats = closer.stats();
+    return outcome;
+  };
+  const Outcome checked = run(LoopClosureOptions().two_way_tolerance_m);
+  const Outcome unchecked = run(0.0);
+  std::printf("matched back: %d right, %d wrong (%lld checked, %lld refused); not: %d, %d\n",
+              checked.right, checked.wrong, static_cast<long long>(checked.stats.two_way_checks),
+              static_cast<long long>(checked.stats.refused_two_way), unchecked.right,
+              unchecked.wrong);
+  // Unchecked, the wide search snaps nearly every keyframe 6-8 m ahead back towards the
+  // candidate (82 of 82 closures wrong here: ahead, the scan reaches past the submap's
+  // coverage, and unknown cells score lowest); matched back, 15 of them are left.
+  EXPECT_GT(unchecked.wrong, 40);
+  EXPECT_LT(4 * checked.wrong, unchecked.wrong);
+  EXPECT_EQ(unchecked.stats.two_way_checks, 0);
+  EXPECT_EQ(checked.stats.found + checked.stats.refused_two_way, unchecked.stats.found);
 }
 
 TEST(LoopCloserTest, FindsNothingWithoutAnOldKeyframeNearby) {
