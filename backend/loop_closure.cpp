@@ -130,17 +130,14 @@ const LoopCloser::Submap& LoopCloser::SubmapAt(const std::vector<Keyframe>& keyf
   }
   submaps_.push_front(Submap{center, wide, mapping::OccupancyGrid(SubmapGridOptions(options_)),
                              std::move(correlation)});
-  BuildSubmap(keyframes, poses, center, wide, &submaps_.front());
+  FillSubmap(keyframes, poses, &submaps_.front());
   ++stats_.submaps_built;
   return submaps_.front();
 }
 
-void LoopCloser::BuildSubmap(const std::vector<Keyframe>& keyframes,
-                             const std::vector<Pose2>& poses, int center, bool wide,
-                             Submap* submap) {
-  submap->center = center;
-  submap->wide = wide;
-  submap->grid = mapping::OccupancyGrid(SubmapGridOptions(options_));
+void LoopCloser::FillSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                            Submap* submap) {
+  const int center = submap->center;
   // The neighbours nearest in path first, within submap_travel_m, in the centre's frame.
   const double centre_travel = keyframes[center].travelled_m;
   std::vector<std::pair<double, int>> members;
@@ -163,7 +160,8 @@ void LoopCloser::BuildSubmap(const std::vector<Keyframe>& keyframes,
     const int i = member.second;
     submap->grid.InsertScan(*keyframes[i].scan, T_center_world * poses[i]);
   }
-  submap->correlation->Build(submap->grid, wide ? options_.wide_search : options_.narrow_search);
+  submap->correlation->Build(submap->grid,
+                             submap->wide ? options_.wide_search : options_.narrow_search);
 }
 
 bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
@@ -249,7 +247,9 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
 bool LoopCloser::AgreesBack(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
                             int current, int j, const LoopClosure& closure, bool* own_built) {
   if (!*own_built) {
-    BuildSubmap(keyframes, poses, current, false, &own_);
+    own_.center = current;
+    own_.grid = mapping::OccupancyGrid(SubmapGridOptions(options_));
+    FillSubmap(keyframes, poses, &own_);
     *own_built = true;
   }
   ++stats_.two_way_checks;

@@ -157,10 +157,10 @@ class LoopCloser {
                               const std::vector<Pose2>& poses, int current, double radius) const;
   const Submap& SubmapAt(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
                          int center, bool wide);
-  // Fills `submap` (its grid fresh, its correlation grid rebuilt in place) with the
-  // keyframes around `center`.
-  void BuildSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
-                   int center, bool wide, Submap* submap);
+  // Inserts the keyframes around submap->center into its (empty) grid and rebuilds its
+  // correlation grid in place for its search.
+  void FillSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
+                  Submap* submap);
   // Matches `keyframe`'s scan against `submap` from T_center_keyframe; counts into `stats`.
   bool Verify(const Submap& submap, const Keyframe& keyframe, const Pose2& T_center_keyframe,
               bool wide, LoopClosure* closure, LoopClosureStats* stats);
