@@ -152,6 +152,7 @@ class Schema {
   void AddLocalization(frontend::MonteCarloLocalizationOptions* o);
   void AddReader(CarmenReaderOptions* o);
   void AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o);
+  void AddOdometryCalibration(frontend::OdometryCalibrationOptions* c);
   void AddLikelihoodField(mapping::LikelihoodFieldOptions* o);
 
   std::vector<std::string> prefix_;
@@ -262,7 +263,11 @@ void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
   Begin(
       "calibration",
       "Online wheel-odometry calibration against the matches: d' = s d, dtheta' = k dtheta + c d.");
-  frontend::OdometryCalibrationOptions* c = &o->calibration;
+  AddOdometryCalibration(&o->calibration);
+  End();
+}
+
+void Schema::AddOdometryCalibration(frontend::OdometryCalibrationOptions* c) {
   Boolean("enabled", &c->enabled,
           "Fit s, k, c and correct the odometry before it seeds or fills in a match.");
   Number("forgetting_m", &c->forgetting_m,
@@ -278,7 +283,6 @@ void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
   Number("outlier_rad", &c->outlier_rad, "... or to this (radians).");
   Number("max_increment_m", &c->max_increment_m,
          "Longer odometry steps between two scans are jumps, passed uncorrected (metres).");
-  End();
 }
 
 void Schema::AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o) {
@@ -658,6 +662,14 @@ void Schema::AddLocalization(frontend::MonteCarloLocalizationOptions* o) {
   Begin("global_likelihood", "The measurement model of a global localization until it converges.");
   AddLikelihoodField(&o->global_likelihood);
   End();
+  Begin("calibration",
+        "Online wheel-odometry calibration against the tracked estimate: d' = s d, "
+        "dtheta' = k dtheta + c d.");
+  AddOdometryCalibration(&o->calibration);
+  End();
+  Number("calibration_sample_m", &o->calibration_sample_m,
+         "A calibration sample spans this much odometry travel while converged (metres) ...");
+  Number("calibration_sample_rad", &o->calibration_sample_rad, "... or this much turn (radians).");
   Number("global_min_effective_fraction", &o->global_min_effective_fraction,
          "Global localization: N_eff may fall at most to this share per update ...");
   Number("global_roughening_xy_m", &o->global_roughening_xy_m,

@@ -150,6 +150,13 @@ std::string FormatReport(const LocalizeReport& report,
   json.Key("random_particles").Value(static_cast<long long>(stats.random_particles));
   json.Key("relocalizations").Value(stats.relocalizations);
   json.Key("collapses").Value(stats.collapses);
+  json.Key("calibration").BeginObject();
+  json.Key("samples").Value(stats.calibration_samples);
+  json.Key("outliers").Value(stats.calibration_outliers);
+  json.Key("odometry_scale").Value(stats.odometry_scale);
+  json.Key("odometry_turn_gain").Value(stats.odometry_turn_gain);
+  json.Key("odometry_turn_per_metre").Value(stats.odometry_turn_per_metre);
+  json.EndObject();
   json.EndObject();
   return json.str();
 }

@@ -154,6 +154,8 @@ void MonteCarloLocalization::ResetRun() {
   first_converged_scan_ = -1;
   first_converged_time_s_ = std::numeric_limits<double>::quiet_NaN();
   position_spread_m_ = heading_spread_rad_ = 0.0;
+  calibration_ = OdometryCalibration(options_.calibration);
+  calibration_sample_started_ = false;
 }
 
 void MonteCarloLocalization::ResetParticles(int count) {
@@ -197,18 +199,19 @@ Pose2 MonteCarloLocalization::RandomFreePose() {
   return Pose2(p.x(), p.y(), (2.0 * UniformUnit(rng_) - 1.0) * M_PI);
 }
 
-Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& odometry) {
+Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_odometry) {
   if (particles_ == nullptr) {
     std::fprintf(stderr, "MonteCarloLocalization: Process before StartTracking/StartGlobal\n");
     std::abort();
   }
   ++stats_.scans;
   ++scan_index_;
+  const Pose2 odometry = calibration_.Correct(raw_odometry);
   if (!has_scan_) {
     has_scan_ = true;
     update_odometry_ = estimate_odometry_ = odometry;
     ++stats_.updates;
-    MeasurementUpdate(scan);
+    if (MeasurementUpdate(scan)) ObserveCalibration(raw_odometry);
     return estimate_;
   }
   // sample_motion_model_odometry (Table 5.6) on the motion since the last update: one
@@ -226,9 +229,34 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& odomet
       particles_->SetPose(i, pose);
     }
     update_odometry_ = odometry;
-    if (MeasurementUpdate(scan)) estimate_odometry_ = odometry;
+    if (MeasurementUpdate(scan)) {
+      estimate_odometry_ = odometry;
+      ObserveCalibration(raw_odometry);
+    }
   }
   return estimate_ * Between(estimate_odometry_, odometry);
+}
+
+void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
+  if (!converged_ || global_phase_) {
+    calibration_sample_started_ = false;
+    return;
+  }
+  if (calibration_sample_started_) {
+    const Pose2 raw_motion = Between(sample_raw_odometry_, raw_odometry);
+    if (raw_motion.Norm() < options_.calibration_sample_m &&
+        std::abs(raw_motion.yaw) < options_.calibration_sample_rad)
+      return;
+    calibration_.Observe(raw_motion, Between(sample_estimate_, estimate_), true);
+    stats_.calibration_samples = calibration_.samples();
+    stats_.calibration_outliers = calibration_.outliers();
+    stats_.odometry_scale = calibration_.scale();
+    stats_.odometry_turn_gain = calibration_.turn_gain();
+    stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
+  }
+  calibration_sample_started_ = true;
+  sample_raw_odometry_ = raw_odometry;
+  sample_estimate_ = estimate_;
 }
 
 bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan) {

@@ -13,6 +13,7 @@
 #include "core/trajectory_io.h"
 #include "frontend/monte_carlo_localization_options.h"
 #include "frontend/motion_model.h"
+#include "frontend/odometry_calibration.h"
 #include "frontend/particle_set.h"
 #include "mapping/likelihood_field.h"
 #include "mapping/map_io.h"
@@ -43,6 +44,12 @@ struct MonteCarloLocalizationStats {
   int collapses = 0;
   // Global localizations started because the robot was lost.
   int relocalizations = 0;
+  // The odometry calibration: samples used and rejected, and its final estimate.
+  int calibration_samples = 0;
+  int calibration_outliers = 0;
+  double odometry_scale = 1.0;
+  double odometry_turn_gain = 1.0;
+  double odometry_turn_per_metre = 0.0;
 };
 
 // Monte Carlo localization of a robot in a fixed map from laser scans and odometry:
@@ -73,10 +80,11 @@ class MonteCarloLocalization {
   // converge.
   void StartGlobal();
 
-  // Processes one scan with the odometry pose at its time and returns the robot's pose
-  // estimate at that time (in the map's world frame). The first scan of a run weighs the
+  // Processes one scan with the (raw) odometry pose at its time and returns the robot's
+  // pose estimate at that time (in the map's world frame). The odometry is calibrated
+  // first (options.calibration). The first scan of a run weighs the
   // particles without moving them. Calling it before a Start call aborts.
-  Pose2 Process(const LaserScan& scan, const Pose2& odometry);
+  Pose2 Process(const LaserScan& scan, const Pose2& raw_odometry);
 
   // Whether the cloud was within the convergence thresholds at the last weighed update.
   bool converged() const { return converged_; }
@@ -123,6 +131,9 @@ class MonteCarloLocalization {
   void InjectRandomParticles(double fraction);
   // Low-variance resampling of the set down to options.particles.
   void ShrinkToTrackingSize();
+  // After an update that recomputed the estimate: a calibration sample once the raw
+  // odometry moved far enough while converged (a sample restarts whenever it is not).
+  void ObserveCalibration(const Pose2& raw_odometry);
 
   const MonteCarloLocalizationOptions options_;
   const mapping::MapImage map_;
@@ -154,6 +165,10 @@ class MonteCarloLocalization {
   double position_spread_m_ = 0.0;
   double heading_spread_rad_ = 0.0;
   MonteCarloLocalizationStats stats_;
+  OdometryCalibration calibration_;
+  bool calibration_sample_started_ = false;
+  Pose2 sample_raw_odometry_;  // raw odometry and estimate at the sample's start
+  Pose2 sample_estimate_;
 };
 
 // Localizes every front-laser scan of `log` with `localizer` (already started), with the

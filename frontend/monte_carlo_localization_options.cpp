@@ -66,7 +66,10 @@ bool MonteCarloLocalizationOptions::IsValid(std::string* why) const {
   if (!(converged_radius_m > 0.0) || !(converged_heading_rad > 0.0))
     return fail("convergence thresholds must be positive");
   if (!(estimate_radius_m > 0.0)) return fail("estimate_radius_m must be positive");
-  return motion.IsValid(why) && likelihood.IsValid(why) && global_likelihood.IsValid(why);
+  if (!(calibration_sample_m > 0.0) || !(calibration_sample_rad > 0.0))
+    return fail("calibration_sample_m and calibration_sample_rad must be positive");
+  return calibration.IsValid(why) && motion.IsValid(why) && likelihood.IsValid(why) &&
+         global_likelihood.IsValid(why);
 }
 
 }  // namespace hslam::frontend

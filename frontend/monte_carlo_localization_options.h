@@ -6,6 +6,7 @@
 #include <string>
 
 #include "frontend/motion_model.h"
+#include "frontend/odometry_calibration.h"
 #include "mapping/likelihood_field.h"
 
 namespace hslam::frontend {
@@ -98,6 +99,13 @@ struct MonteCarloLocalizationOptions {
   double global_min_effective_fraction = 0.5;
   double global_roughening_xy_m = 0.1;
   double global_roughening_yaw_rad = 0.05;
+  // Online calibration of the wheel odometry (scale, turn gain, turn per metre) against the
+  // filter's own estimate while it is converged: each sample spans calibration_sample_m of
+  // odometry travel or calibration_sample_rad of turn. The laser odometry of the mapping
+  // methods calibrates the same way against its matches; a localized robot has the map.
+  OdometryCalibrationOptions calibration;
+  double calibration_sample_m = 0.5;
+  double calibration_sample_rad = 0.35;
   // Seed of the filter's one random generator (std::mt19937_64).
   std::uint64_t seed = 1;
 

@@ -557,6 +557,30 @@ localization:
     beam_stride: 4
     # Hits farther than this are skipped; also z_max of the random term (metres).
     max_range_m: 30.0
+  # Online wheel-odometry calibration against the tracked estimate: d' = s d, dtheta' = k dtheta + c d.
+  calibration:
+    # Fit s, k, c and correct the odometry before it seeds or fills in a match.
+    enabled: true
+    # Samples are forgotten over about this much path (metres) ...
+    forgetting_m: 100.0
+    # Identity prior on s and c: worth samples whose squared distances sum to this (m^2) ...
+    prior_path_m2: 0.5
+    # ... and on k: samples whose squared turns sum to this (rad^2).
+    prior_turn_rad2: 0.1
+    # |s - 1| and |k - 1| are clamped to this ...
+    max_scale_error: 0.2
+    # ... and |c| to this (rad/m).
+    max_turn_per_metre: 0.5
+    # A sample no calibration within the bounds explains to this (metres) is ignored ...
+    outlier_m: 0.1
+    # ... or to this (radians).
+    outlier_rad: 0.1
+    # Longer odometry steps between two scans are jumps, passed uncorrected (metres).
+    max_increment_m: 1.0
+  # A calibration sample spans this much odometry travel while converged (metres) ...
+  calibration_sample_m: 0.5
+  # ... or this much turn (radians).
+  calibration_sample_rad: 0.35
   # Global localization: N_eff may fall at most to this share per update ...
   global_min_effective_fraction: 0.5
   # ... and every particle is jittered by this per update (metres) ...

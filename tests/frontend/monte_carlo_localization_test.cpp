@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -111,6 +112,39 @@ TEST(MonteCarloLocalizationTest, TracksTheOfficeRunDespiteTheWheelError) {
   // Updates every 0.1 m / 0.05 rad, not every scan.
   EXPECT_LT(mcl.stats().updates, static_cast<int>(office.scans.size()) * 2 / 3);
   EXPECT_GT(mcl.stats().updates, 1000);
+}
+
+TEST(MonteCarloLocalizationTest, CalibratesTheWheelErrorWhileTracking) {
+  // The simulated +10 % left wheel over a 0.4 m base: distances read 1.05 x long, turns
+  // 1.05 x large, and straight runs turn by -0.25 rad per true metre. The calibration
+  // d' = s d, dtheta' = k dtheta + c d undoes that with s = k = 1 / 1.05 and
+  // c = 0.25 k / 1.05 rad per metre read.
+  const OfficeRun office = SimulateOffice(1);
+  const auto run = [&office](bool calibrate, MonteCarloLocalizationStats* stats) {
+    MonteCarloLocalizationOptions options;
+    options.calibration.enabled = calibrate;
+    MonteCarloLocalization mcl(office.map, options);
+    mcl.StartTracking(office.truth[0]);
+    const std::vector<Pose2> poses = Localize(office, &mcl);
+    *stats = mcl.stats();
+    return ErrorsOver(office, poses, 50);
+  };
+  MonteCarloLocalizationStats calibrated, raw;
+  const Errors with = run(true, &calibrated);
+  const Errors without = run(false, &raw);
+  const double s = 1.0 / 1.05;
+  EXPECT_NEAR(calibrated.odometry_scale, s, 0.01);
+  EXPECT_NEAR(calibrated.odometry_turn_gain, s, 0.02);
+  EXPECT_NEAR(calibrated.odometry_turn_per_metre, 0.25 * s / 1.05, 0.02);
+  EXPECT_GT(calibrated.calibration_samples, 100);
+  EXPECT_EQ(calibrated.relocalizations, 0);
+  // A prediction that knows the bias needs the map less: 0.0068 against 0.0100 m here.
+  std::printf("calibrated %.4f m, raw %.4f m\n", with.mean_m, without.mean_m);
+  EXPECT_LT(with.mean_m, 0.85 * without.mean_m);
+  EXPECT_LE(with.mean_yaw_rad, without.mean_yaw_rad);
+  EXPECT_EQ(raw.calibration_samples, 0);
+  EXPECT_EQ(raw.odometry_scale, 1.0);
+  EXPECT_EQ(raw.odometry_turn_per_metre, 0.0);
 }
 
 TEST(MonteCarloLocalizationTest, TracksFromAnOffsetInitialPose) {
@@ -307,6 +341,13 @@ TEST(MonteCarloLocalizationTest, OptionsAreValidated) {
   EXPECT_FALSE(options.IsValid(&why));
   options = {};
   options.hit_extension_cells = -1.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  options = {};
+  options.calibration_sample_m = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("calibration_sample"), std::string::npos) << why;
+  options = {};
+  options.calibration.max_scale_error = -0.1;
   EXPECT_FALSE(options.IsValid(&why));
 }
 
