@@ -82,8 +82,8 @@ class MonteCarloLocalization {
 
   // Processes one scan with the (raw) odometry pose at its time and returns the robot's
   // pose estimate at that time (in the map's world frame). The odometry is calibrated
-  // first (options.calibration). The first scan of a run weighs the
-  // particles without moving them. Calling it before a Start call aborts.
+  // first (options.calibration). The first scan of a run weighs the particles without
+  // moving them. Calling it before a Start call aborts.
   Pose2 Process(const LaserScan& scan, const Pose2& raw_odometry);
 
   // Whether the cloud was within the convergence thresholds at the last weighed update.
