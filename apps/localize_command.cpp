@@ -1,4 +1,5 @@
 // hslam localize: Monte Carlo localization of a logged run in a saved map (SPEC §2.7, §3).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include "core/json_writer.h"
 #include "core/resource_usage.h"
 #include "core/trajectory_io.h"
+#include "frontend/laser_odometry.h"
 #include "frontend/monte_carlo_localization.h"
 #include "mapping/map_image.h"
 #include "mapping/map_io.h"
@@ -28,7 +30,9 @@ constexpr int kGlobalParticlesPerParticle = 100;
 
 constexpr const char* kSummary =
     "Localizes the robot of a CARMEN log in a saved map (map_server YAML + PGM/PNG) by Monte\n"
-    "Carlo localization: odometry motion model, likelihood-field measurement model. Either\n"
+    "Carlo localization: odometry motion model, likelihood-field measurement model. The\n"
+    "motion comes from wheel odometry, or from laser odometry (Polar Scan Matching, seeded\n"
+    "by wheel odometry, or by a constant-velocity guess: no odometry needed). Either\n"
     "tracks from --initial x,y,theta (metres, metres, radians, in the map frame) or localizes\n"
     "globally from particles spread over the map's free cells (--global). A robot that gets\n"
     "lost (kidnapped) is localized globally again. Writes DIR/trajectory.tum (one pose per\n"
@@ -36,8 +40,9 @@ constexpr const char* kSummary =
     "trajectory on the map).\n"
     "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
     "KEY=VALUE, then the flags below (--particles, --hit-extension, --seed, --strict), which\n"
-    "win. The localization and reader sections apply; the other sections are checked but\n"
-    "unused. An unknown key, a wrong value or a missing file is an error (exit code 2).";
+    "win. The localization and reader sections apply, and laser_odometry with --motion psm\n"
+    "or laser; the other sections are checked but unused. An unknown key, a wrong value or\n"
+    "a missing file is an error (exit code 2).";
 
 // Parses "x,y,theta" (three finite numbers).
 bool ParseInitialPose(const std::string& text, Pose2* pose) {
@@ -87,6 +92,7 @@ struct LocalizeReport {
   std::string config_path;
   std::vector<std::string> config_overrides;
   bool global = false;
+  std::string motion;
   unsigned long long seed = 0;
   int scans = 0;
   int skipped_lines = 0;
@@ -107,6 +113,7 @@ std::string FormatReport(const LocalizeReport& report,
   json.Key("map").Value(report.map_path);
   json.Key("method").Value("mcl");
   json.Key("mode").Value(report.global ? "global" : "tracking");
+  json.Key("motion").Value(report.motion);
   json.Key("seed").Value(static_cast<long long>(report.seed));
   if (!report.config_path.empty()) json.Key("config").Value(report.config_path);
   if (!report.config_overrides.empty()) {
@@ -165,7 +172,7 @@ std::string FormatReport(const LocalizeReport& report,
 
 int RunLocalizeCommand(int argc, char** argv) {
   ArgumentParser parser("localize", kSummary);
-  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2) with odometry");
+  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
   parser.AddOption("--map", "MAP.yaml", "the map (map_server YAML)", std::nullopt, true);
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddOption("--initial", "X,Y,THETA", "track from this pose (m, m, rad; map frame)");
@@ -179,6 +186,11 @@ int RunLocalizeCommand(int argc, char** argv) {
                    "a map start at a pixel edge, half a cell before its centre; "
                    "localization.hit_extension_cells)",
                    "0.5");
+  parser.AddOption("--motion", "MODEL",
+                   "odometry (wheel odometry), psm (laser odometry seeded by wheel odometry) or "
+                   "laser (laser odometry alone; the log needs no odometry): the motion the "
+                   "filter predicts with",
+                   "odometry");
   parser.AddOption("--seed", "N", "random seed (localization.seed)", "1");
   parser.AddFlag("--strict",
                  "fail on the first bad log line instead of skipping it (reader.strict)");
@@ -198,6 +210,10 @@ int RunLocalizeCommand(int argc, char** argv) {
     return ExitCodeFor(Status::InvalidInput(std::string(kPrefix) +
                                             "--initial needs x,y,theta (m, m, rad), got '" +
                                             parser.Get("--initial") + "'"));
+  const std::string motion = parser.Get("--motion");
+  if (motion != "odometry" && motion != "psm" && motion != "laser")
+    return ExitCodeFor(Status::InvalidInput(
+        std::string(kPrefix) + "--motion must be odometry, psm or laser, got '" + motion + "'"));
   HslamConfig config;
   if (Status s = AssembleLocalizeConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
   const frontend::MonteCarloLocalizationOptions& options = config.localization;
@@ -215,9 +231,18 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
     return ExitCodeFor(s);
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  if (log.odometry.empty())
+  if (log.odometry.empty() && motion != "laser")
     return ExitCodeFor(Status::InvalidInput(
-        log_path + ": no odometry in log; localize needs ODOM or laser poses"));
+        log_path + ": no odometry in log; localize needs ODOM or laser poses, or --motion laser"));
+  // Laser odometry first, when it is the motion: its time per scan counts as the filter's.
+  std::vector<double> motion_ms;
+  Trajectory laser_motion;
+  if (motion != "odometry") {
+    frontend::LaserOdometryOptions laser_options = config.laser_odometry;
+    laser_options.use_odometry = motion == "psm";
+    frontend::LaserOdometryStats laser_stats;
+    laser_motion = frontend::RunLaserOdometry(log, laser_options, &laser_stats, &motion_ms);
+  }
 
   frontend::MonteCarloLocalization localizer(map, options);
   if (global)
@@ -225,7 +250,10 @@ int RunLocalizeCommand(int argc, char** argv) {
   else
     localizer.StartTracking(initial);
   std::vector<double> scan_ms;
-  const Trajectory trajectory = frontend::RunMonteCarloLocalization(log, &localizer, &scan_ms);
+  const Trajectory trajectory = frontend::RunMonteCarloLocalization(
+      log, &localizer, &scan_ms, motion != "odometry" ? &laser_motion : nullptr);
+  for (std::size_t i = 0; i < std::min(scan_ms.size(), motion_ms.size()); ++i)
+    scan_ms[i] += motion_ms[i];
   if (trajectory.size() != scans.size())
     return ExitCodeFor(Status::Internal(std::string(kPrefix) + "odometry missing for some scans"));
 
@@ -235,6 +263,7 @@ int RunLocalizeCommand(int argc, char** argv) {
   report.config_path = parser.Get("--config");
   report.config_overrides = parser.GetAll("--set");
   report.global = global;
+  report.motion = motion;
   report.seed = static_cast<unsigned long long>(options.seed);
   report.scans = static_cast<int>(scans.size());
   report.skipped_lines = log.skipped_lines;

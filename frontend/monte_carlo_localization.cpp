@@ -471,8 +471,8 @@ void MonteCarloLocalization::ShrinkToTrackingSize() {
 }
 
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     std::vector<double>* scan_ms) {
-  const Trajectory odometry = OdometryAtScans(log);
+                                     std::vector<double>* scan_ms, const Trajectory* motion) {
+  const Trajectory odometry = motion != nullptr ? *motion : OdometryAtScans(log);
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
   Trajectory trajectory;
   if (odometry.size() != scans.size()) return trajectory;

@@ -172,10 +172,12 @@ class MonteCarloLocalization {
 };
 
 // Localizes every front-laser scan of `log` with `localizer` (already started), with the
-// odometry of OdometryAtScans: one pose per scan, at its time. Fills the time per scan in
-// `scan_ms` if given. Empty when the log has no odometry.
+// odometry of OdometryAtScans, or with `motion` (one pose per front-laser scan, e.g. laser
+// odometry) when given: one pose per scan, at its time. Fills the time per scan in
+// `scan_ms` if given. Empty when there is no odometry (or `motion` has another size).
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     std::vector<double>* scan_ms = nullptr);
+                                     std::vector<double>* scan_ms = nullptr,
+                                     const Trajectory* motion = nullptr);
 
 }  // namespace hslam::frontend
 

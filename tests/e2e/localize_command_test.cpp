@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "core/trajectory_io.h"
 #include "tests/testing/test_support.h"
@@ -112,6 +114,44 @@ TEST_F(LocalizeCommandTest, TracksTheRunAndWritesTheOutputs) {
             ReadTextFile(dir_.File("b/trajectory.tum")));
 }
 
+TEST_F(LocalizeCommandTest, LaserMotionNeedsNoOdometry) {
+  // The run's odometry zeroed in every laser line and its ODOM lines dropped: the wheel
+  // odometry motion cannot follow it, laser odometry (PSM) can.
+  std::istringstream in(ReadTextFile(Log()));
+  std::ostringstream blind;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream fields(line);
+    std::vector<std::string> tokens;
+    for (std::string token; fields >> token;) tokens.push_back(token);
+    if (!tokens.empty() && tokens[0] == "ODOM") continue;
+    if (!tokens.empty() && tokens[0] == "FLASER") {
+      const size_t beams = std::stoul(tokens[1]);
+      ASSERT_GT(tokens.size(), beams + 8);
+      for (size_t k = beams + 2; k < beams + 8; ++k) tokens[k] = "0";
+      line.clear();
+      for (const std::string& token : tokens) line += (line.empty() ? "" : " ") + token;
+    }
+    blind << line << "\n";
+  }
+  WriteTextFile(dir_.File("blind.clf"), blind.str());
+  const std::string run = "localize " + dir_.File("blind.clf") + " --map " + Map() + " --initial " +
+                          InitialPose() + " --quiet";
+  std::string out, err;
+  ASSERT_EQ(RunHslam(run + " --motion laser --out " + dir_.File("laser"), &out, &err), 0) << err;
+  ASSERT_EQ(RunHslam(run + " --out " + dir_.File("wheel"), &out, &err), 0) << err;
+  Trajectory laser, wheel;
+  ASSERT_TRUE(ReadTumTrajectory(dir_.File("laser/trajectory.tum"), &laser).ok());
+  ASSERT_TRUE(ReadTumTrajectory(dir_.File("wheel/trajectory.tum"), &wheel).ok());
+  const double laser_error = MeanError(laser, truth_, 50);
+  const double wheel_error = MeanError(wheel, truth_, 50);
+  std::printf("laser motion %.4f m, zeroed wheel odometry %.4f m\n", laser_error, wheel_error);
+  // 0.069 m on this run (seed 11; 0.028 on seed 1), against 14.5 m with the zeroed odometry.
+  EXPECT_LE(laser_error, 0.10);
+  EXPECT_GT(wheel_error, 2.0 * laser_error);
+  EXPECT_EQ(ReportValue(ReadTextFile(dir_.File("laser/report.json")), "motion"), "\"laser\"");
+  EXPECT_EQ(ReportValue(ReadTextFile(dir_.File("wheel/report.json")), "motion"), "\"odometry\"");
+}
+
 TEST_F(LocalizeCommandTest, GlobalLocalizationConverges) {
   std::string out, err;
   ASSERT_EQ(RunHslam("localize " + Log() + " --map " + Map() + " --global --seed 5 --quiet --out " +
@@ -199,6 +239,7 @@ TEST_F(LocalizeCommandTest, BadArgumentsAreOneLineErrors) {
   ExpectOneLineError(run + "--map " + Map() + " --global --particles 0", "--particles");
   ExpectOneLineError(run + "--map " + Map() + " --global --particles many", "--particles");
   ExpectOneLineError(run + "--global", "--map");
+  ExpectOneLineError(run + "--map " + Map() + " --global --motion wheels", "--motion");
 
   ExpectOneLineError(run + "--global --map " + dir_.File("missing.yaml"), "missing.yaml");
   WriteTextFile(dir_.File("bad.yaml"), "image: world.pgm\nresolution: [0.05\n");
@@ -223,6 +264,13 @@ TEST_F(LocalizeCommandTest, BadArgumentsAreOneLineErrors) {
                          " --global --out " + dir_.File("o"),
                      "no odometry");
   EXPECT_FALSE(std::filesystem::exists(dir_.File("o")));
+  // ... laser odometry needs none.
+  std::string out, err;
+  EXPECT_EQ(RunHslam("localize " + dir_.File("laser_only.clf") + " --map " + Map() +
+                         " --global --motion laser --quiet --out " + dir_.File("l"),
+                     &out, &err),
+            0)
+      << err;
 }
 
 }  // namespace
