@@ -472,7 +472,9 @@ void MonteCarloLocalization::ShrinkToTrackingSize() {
 
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
                                      std::vector<double>* scan_ms, const Trajectory* motion) {
-  const Trajectory odometry = motion != nullptr ? *motion : OdometryAtScans(log);
+  // A given motion is read in place, not copied.
+  const Trajectory wheel = motion != nullptr ? Trajectory{} : OdometryAtScans(log);
+  const Trajectory& odometry = motion != nullptr ? *motion : wheel;
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
   Trajectory trajectory;
   if (odometry.size() != scans.size()) return trajectory;
