@@ -100,6 +100,8 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   };
   count("keyframes", stats.keyframes);
   count("loop_candidates", static_cast<double>(stats.search.candidates));
+  count("loops_little_overlap", static_cast<double>(stats.search.little_overlap));
+  count("loops_at_window_edge", static_cast<double>(stats.search.at_window_edge));
   count("loops_matched", static_cast<double>(stats.search.matched));
   count("loops_refused_refinement",
         static_cast<double>(stats.search.moved + stats.search.few_inliers));

@@ -434,6 +434,16 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number("two_way_tolerance_m", &l->two_way_tolerance_m,
          "... is refused if the candidate's scan matched back lands farther (metres; 0: off) ...");
   Number("two_way_tolerance_rad", &l->two_way_tolerance_rad, "... or turned this much.");
+  Number("drift_m", &l->drift_m,
+         "Searches look at most this + drift_per_m x path metres from the estimate ...");
+  Number("drift_per_m", &l->drift_per_m, "... path: metres travelled between the two keyframes.");
+  Number("drift_rad", &l->drift_rad, "... and this + drift_rad_per_m x path radians ...");
+  Number("drift_rad_per_m", &l->drift_rad_per_m, "... of it (within each search's own window).");
+  Number("drift_prior_score", &l->drift_prior_score,
+         "A match at that window's edge scores this much less: the nearest look-alike wins.");
+  Number(
+      "min_overlap", &l->min_overlap,
+      "Candidates whose submap holds less than this share of the scan at the estimate: skipped.");
   Begin("narrow_search", "Branch-and-bound search while the search radius fits its window.");
   AddCorrelativeSearch(&l->narrow_search);
   End();
@@ -593,6 +603,10 @@ void Schema::AddGrid(mapping::OccupancyGridOptions* o) {
          "Returns beyond this are no-returns; no ray is traced further (metres, <= 8192 cells).");
   Number("no_return_clear_m", &o->no_return_clear_m,
          "No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.");
+  Number("miss_margin_m", &o->miss_margin_m,
+         "Cells within this of the surface a beam hit (across it) get weaker misses; 0 disables.");
+  Number("miss_margin_scale", &o->miss_margin_scale,
+         "... they get this share of miss_log_odds (in (0, 1]): grazing beams keep walls.");
 }
 
 void Schema::AddLikelihoodField(mapping::LikelihoodFieldOptions* o) {

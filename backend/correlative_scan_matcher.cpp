@@ -9,7 +9,6 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 
 namespace hslam::backend {
 namespace {
@@ -292,7 +291,8 @@ void CorrelativeScanMatcher::SelectPoints(const LaserScan& scan,
 
 bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
                                      const std::vector<Eigen::Vector2d>& points_robot,
-                                     const Pose2& center, CorrelativeMatchResult* result) {
+                                     const Pose2& center, const std::optional<Window>& window,
+                                     CorrelativeMatchResult* result) {
   *result = CorrelativeMatchResult();
   result->pose = center;
   num_points_ = static_cast<int>(points_robot.size());
@@ -307,7 +307,13 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   }
   const double resolution = grid.resolution_m();
   grid_resolution_ = resolution;
-  linear_cells_ = static_cast<int>(std::ceil(options_.linear_window_m / resolution - 1e-9));
+  const double linear_window_m = window
+                                     ? std::clamp(window->linear_m, 0.0, options_.linear_window_m)
+                                     : options_.linear_window_m;
+  const double angular_window_rad =
+      window ? std::clamp(window->angular_rad, 0.0, options_.angular_window_rad)
+             : options_.angular_window_rad;
+  linear_cells_ = static_cast<int>(std::ceil(linear_window_m / resolution - 1e-9));
   if (grid.levels() < options_.branch_and_bound_depth || grid.search_cells_ < linear_cells_)
     Die("CorrelativeScanMatcher::Match", "the grid was built for a smaller window or depth");
   // Hess et al. Eq. 7: the step that moves the farthest point by at most one cell.
@@ -316,9 +322,14 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   angular_step_rad_ = std::acos(
       std::clamp(1.0 - resolution * resolution / (2.0 * max_range * max_range), -1.0, 1.0));
   const int half_angles =
-      static_cast<int>(std::ceil(options_.angular_window_rad / angular_step_rad_ - 1e-9));
+      static_cast<int>(std::ceil(angular_window_rad / angular_step_rad_ - 1e-9));
   num_angles_ = 2 * half_angles + 1;
   result->angular_step_rad = angular_step_rad_;
+  const double sum_per_score = double{CorrelationGrid::kMaxValue} * num_points_;
+  penalty_per_cell_ =
+      window ? std::max(0.0, window->score_per_m) * resolution * sum_per_score : 0.0;
+  penalty_per_angle_ =
+      window ? std::max(0.0, window->score_per_rad) * angular_step_rad_ * sum_per_score : 0.0;
 
   // Each rotation is applied once, and its points discretised once; a translation of the
   // candidate by whole cells then adds one constant to every point's index. A point whose
@@ -413,8 +424,11 @@ void CorrelativeScanMatcher::Search(const CorrelationGrid& grid, int level,
         if (y > linear_cells_) break;
         ++nodes_scored_;
         const int row = static_cast<int>(children.size());
-        const int score = Score(child_cells, candidate.angle, x, y, best->score, suffix_.data(),
-                                child_sums + static_cast<size_t>(row) * num_blocks_);
+        const int penalty = Penalty(candidate.angle, x, y, half);
+        const int score =
+            Score(child_cells, candidate.angle, x, y, best->score + penalty, suffix_.data(),
+                  child_sums + static_cast<size_t>(row) * num_blocks_) -
+            penalty;
         if (score <= best->score) continue;
         // Leaves in the order a stable sort would give them: the first of the best wins.
         if (level == 1) {
@@ -435,7 +449,9 @@ void CorrelativeScanMatcher::Search(const CorrelationGrid& grid, int level,
 void CorrelativeScanMatcher::Finish(const Pose2& center, const Candidate& best,
                                     CorrelativeMatchResult* result) const {
   result->nodes_scored = nodes_scored_;
-  if (best.score < min_sum_) {
+  // The prior chose the pose; its unpenalised score must reach min_score.
+  const int raw = best.angle < 0 ? 0 : best.score + Penalty(best.angle, best.x, best.y, 1);
+  if (best.angle < 0 || raw < min_sum_) {
     result->status = CorrelativeMatchStatus::kBelowMinScore;
     return;
   }
@@ -444,7 +460,16 @@ void CorrelativeScanMatcher::Finish(const Pose2& center, const Candidate& best,
   result->status = CorrelativeMatchStatus::kMatched;
   result->pose = Pose2(center.x + best.x * grid_resolution_, center.y + best.y * grid_resolution_,
                        center.yaw + (best.angle - half_angles) * angular_step_rad_);
-  result->score = static_cast<double>(best.score) / (CorrelationGrid::kMaxValue * num_points_);
+  result->score = static_cast<double>(raw) / (CorrelationGrid::kMaxValue * num_points_);
+}
+
+CorrelativeScanMatcher::Candidate CorrelativeScanMatcher::NoneFound() const {
+  // Prunes every pose whose score, less the largest penalty of the window, cannot reach
+  // min_score (without a prior: every pose that cannot reach it).
+  Candidate none;
+  none.angle = -1;
+  none.score = min_sum_ - 1 - Penalty(0, linear_cells_, linear_cells_, 1);
+  return none;
 }
 
 CorrelativeMatchResult CorrelativeScanMatcher::Match(const CorrelationGrid& grid,
@@ -455,9 +480,9 @@ CorrelativeMatchResult CorrelativeScanMatcher::Match(const CorrelationGrid& grid
 
 CorrelativeMatchResult CorrelativeScanMatcher::Match(
     const CorrelationGrid& grid, const std::vector<Eigen::Vector2d>& points_robot,
-    const Pose2& center) {
+    const Pose2& center, const std::optional<Window>& window) {
   CorrelativeMatchResult result;
-  if (!Prepare(grid, points_robot, center, &result)) return result;
+  if (!Prepare(grid, points_robot, center, window, &result)) return result;
   const int top = options_.branch_and_bound_depth - 1;
   const int step = 1 << top;
   const std::uint8_t* top_cells = grid.levels_[top].data();
@@ -474,14 +499,14 @@ CorrelativeMatchResult CorrelativeScanMatcher::Match(
       for (int y = -linear_cells_; y <= linear_cells_; y += step) {
         const int row = static_cast<int>(roots.size());
         const int score = Score(top_cells, a, x, y, -1, suffix_.data(),
-                                block_sums_[top].data() + static_cast<size_t>(row) * num_blocks_);
+                                block_sums_[top].data() + static_cast<size_t>(row) * num_blocks_) -
+                          Penalty(a, x, y, step);
         roots.push_back({a, x, y, score, row});
       }
   nodes_scored_ += static_cast<std::int64_t>(roots.size());
   std::sort(roots.begin(), roots.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
-  Candidate best;
-  best.score = min_sum_ - 1;  // prune everything that cannot reach min_score
+  Candidate best = NoneFound();
   Search(grid, top, &roots, &best);
   Finish(center, best, &result);
   return result;
@@ -489,11 +514,10 @@ CorrelativeMatchResult CorrelativeScanMatcher::Match(
 
 CorrelativeMatchResult CorrelativeScanMatcher::MatchExhaustive(
     const CorrelationGrid& grid, const std::vector<Eigen::Vector2d>& points_robot,
-    const Pose2& center) {
+    const Pose2& center, const std::optional<Window>& window) {
   CorrelativeMatchResult result;
-  if (!Prepare(grid, points_robot, center, &result)) return result;
-  Candidate best;
-  best.score = min_sum_ - 1;
+  if (!Prepare(grid, points_robot, center, window, &result)) return result;
+  Candidate best = NoneFound();
   num_blocks_ = (num_points_ + kBlock - 1) / kBlock;
   block_sums_[0].resize(num_blocks_);
   suffix_.assign(num_blocks_ + 1, 0);
@@ -501,7 +525,8 @@ CorrelativeMatchResult CorrelativeScanMatcher::MatchExhaustive(
   for (int a = 0; a < num_angles_; ++a)
     for (int x = -linear_cells_; x <= linear_cells_; ++x)
       for (int y = -linear_cells_; y <= linear_cells_; ++y) {
-        const int score = Score(fine, a, x, y, -1, suffix_.data(), block_sums_[0].data());
+        const int score =
+            Score(fine, a, x, y, -1, suffix_.data(), block_sums_[0].data()) - Penalty(a, x, y, 1);
         if (score > best.score) best = {a, x, y, score, 0};
       }
   nodes_scored_ =

@@ -2,7 +2,9 @@
 #define HSLAM_BACKEND_CORRELATIVE_SCAN_MATCHER_H_
 
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -161,16 +163,28 @@ class CorrelativeScanMatcher {
   // best first). The points are used as given (SelectPoints picks them from a scan). The
   // grid must have been built for a window and depth at least this matcher's (else abort).
   // Failures are statuses: too few points, an empty grid, or no pose reaching min_score.
+  // `window`, when given, narrows this call's search to at most its half widths (clamped
+  // to the options' windows), and the score maximised is the mean score less
+  // score_per_m · (distance from the centre) and score_per_rad · |turn from it|: a prior
+  // for a caller that knows how far the centre can be off. Of near-equal look-alikes the
+  // nearest then wins. The result's score is the chosen pose's own (unpenalised) one.
+  struct Window {
+    double linear_m = 0.0;
+    double angular_rad = 0.0;
+    double score_per_m = 0.0;
+    double score_per_rad = 0.0;
+  };
   CorrelativeMatchResult Match(const CorrelationGrid& grid,
                                const std::vector<Eigen::Vector2d>& points_robot,
-                               const Pose2& center);
+                               const Pose2& center, const std::optional<Window>& window = {});
   CorrelativeMatchResult Match(const CorrelationGrid& grid, const LaserScan& scan,
                                const Pose2& center);
   // The same search scoring every candidate of the lattice: a reference for tests and
   // tuning, orders of magnitude slower.
   CorrelativeMatchResult MatchExhaustive(const CorrelationGrid& grid,
                                          const std::vector<Eigen::Vector2d>& points_robot,
-                                         const Pose2& center);
+                                         const Pose2& center,
+                                         const std::optional<Window>& window = {});
 
  private:
   struct Candidate {
@@ -184,7 +198,8 @@ class CorrelativeScanMatcher {
   // Rotates and discretises the points once per angle; false with `result` filled when the
   // match cannot start.
   bool Prepare(const CorrelationGrid& grid, const std::vector<Eigen::Vector2d>& points_robot,
-               const Pose2& center, CorrelativeMatchResult* result);
+               const Pose2& center, const std::optional<Window>& window,
+               CorrelativeMatchResult* result);
   // Sum of the values of the points of `angle` shifted by (x, y) cells in `cells` (one of
   // the grid's levels), kBlock points at a time, each block's sum into block_sums[b].
   // bound_suffix[b] bounds the sum of the blocks from b on (0 past the last): once the sum
@@ -194,6 +209,20 @@ class CorrelativeScanMatcher {
   void Search(const CorrelationGrid& grid, int level, std::vector<Candidate>* candidates,
               Candidate* best);
   void Finish(const Pose2& center, const Candidate& best, CorrelativeMatchResult* result) const;
+  // The search's starting "best": no pose yet (angle -1), with the pruning threshold.
+  Candidate NoneFound() const;
+  // The prior's penalty (score sum units, rounded down) of the lattice pose nearest the
+  // centre among angle `angle` and offsets [x, x + size) × [y, y + size): a lower bound of
+  // every such pose's penalty, exact for size 1.
+  int Penalty(int angle, int x, int y, int size) const {
+    if (penalty_per_cell_ == 0.0 && penalty_per_angle_ == 0.0) return 0;
+    const auto nearest = [size](int v) {
+      return v > 0 ? v : (v + size - 1 < 0 ? -(v + size - 1) : 0);
+    };
+    const double dx = nearest(x), dy = nearest(y);
+    return static_cast<int>(penalty_per_cell_ * std::sqrt(dx * dx + dy * dy) +
+                            penalty_per_angle_ * std::abs(angle - num_angles_ / 2));
+  }
 
   const CorrelativeScanMatcherOptions options_;
   std::vector<Eigen::Vector2d> points_scratch_;
@@ -209,7 +238,9 @@ class CorrelativeScanMatcher {
   int stride_ = 0;  // the grid's row length
   double angular_step_rad_ = 0.0;
   double grid_resolution_ = 0.05;
-  int min_sum_ = 0;  // smallest accepted sum of values
+  int min_sum_ = 0;                 // smallest accepted sum of values
+  double penalty_per_cell_ = 0.0;   // the window's prior in sum units per cell of shift ...
+  double penalty_per_angle_ = 0.0;  // ... and per angular step
   std::int64_t nodes_scored_ = 0;
   std::vector<std::vector<Candidate>> children_;  // per level, reused
   // Per level, num_blocks_ block sums per candidate (Candidate::row); the bound suffix of

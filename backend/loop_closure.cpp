@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 namespace hslam::backend {
 namespace {
@@ -13,6 +14,9 @@ mapping::OccupancyGridOptions SubmapGridOptions(const LoopClosureOptions& option
   mapping::OccupancyGridOptions grid;
   grid.resolution_m = options.submap_resolution_m;
   grid.max_range_m = options.submap_max_range_m;
+  // Full misses up to the wall: with the weak-miss margin the hybrid's Intel error went
+  // from 0.016 to 0.13 m (a closure lost). Submaps span a few metres of path, not passes.
+  grid.miss_margin_m = 0.0;
   return grid;
 }
 
@@ -50,6 +54,11 @@ bool LoopClosureOptions::IsValid(std::string* why) const {
     return fail("min_inlier_fraction must be in [0, 1]");
   if (!(refinement_covariance_scale > 0.0 && floor_sigma_m > 0.0 && floor_sigma_rad > 0.0))
     return fail("loop edge covariance: scale and floor sigmas must be > 0");
+  if (!(drift_m >= 0.0 && drift_per_m >= 0.0 && drift_rad >= 0.0 && drift_rad_per_m >= 0.0))
+    return fail("drift_m, drift_per_m, drift_rad and drift_rad_per_m must be >= 0");
+  if (!(drift_prior_score >= 0.0 && drift_prior_score <= 1.0))
+    return fail("drift_prior_score must be in [0, 1]");
+  if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) return fail("min_overlap must be in [0, 1]");
   if (!(two_way_min_shift_m >= 0.0 && two_way_tolerance_m >= 0.0 && two_way_tolerance_rad >= 0.0))
     return fail("two_way_min_shift_m and the two-way tolerances must be >= 0");
   return true;
@@ -165,13 +174,45 @@ void LoopCloser::FillSubmap(const std::vector<Keyframe>& keyframes, const std::v
 }
 
 bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
-                        const Pose2& T_center_keyframe, bool wide, LoopClosure* closure,
-                        LoopClosureStats* stats) {
+                        const Pose2& T_center_keyframe, bool wide, double path_m,
+                        LoopClosure* closure, LoopClosureStats* stats) {
   CorrelativeScanMatcher& matcher = wide ? wide_matcher_ : narrow_matcher_;
   matcher.SelectPoints(*keyframe.scan, &points_);
+  std::optional<CorrelativeScanMatcher::Window> window;
+  if (path_m >= 0.0) {
+    // The submap must cover most of what the scan sees from the estimate (not so where a
+    // loop closes at the run's very start: the first keyframes saw only what lay ahead of
+    // them); otherwise the search can only gain by moving the scan into the submap's
+    // coverage, to a look-alike wherever a corridor runs on.
+    int known = 0;
+    for (const Eigen::Vector2d& p : points_)
+      known += submap.grid.IsKnown(submap.grid.WorldToCell(T_center_keyframe * p)) ? 1 : 0;
+    if (known < options_.min_overlap * static_cast<double>(points_.size())) {
+      ++stats->little_overlap;
+      return false;
+    }
+    const double linear_m = options_.drift_m + options_.drift_per_m * path_m;
+    const double angular_rad = options_.drift_rad + options_.drift_rad_per_m * path_m;
+    window = CorrelativeScanMatcher::Window{
+        linear_m, angular_rad, linear_m > 0.0 ? options_.drift_prior_score / linear_m : 0.0,
+        angular_rad > 0.0 ? options_.drift_prior_score / angular_rad : 0.0};
+  }
   const CorrelativeMatchResult coarse =
-      matcher.Match(*submap.correlation, points_, T_center_keyframe);
+      matcher.Match(*submap.correlation, points_, T_center_keyframe, window);
   if (!coarse.matched()) return false;
+  if (window) {
+    // A best pose on the window's edge most likely stands for a better one beyond it: the
+    // drift exceeded the window, and the pose found is a near miss, not a closure.
+    const double delta_x = std::abs(coarse.pose.x - T_center_keyframe.x);
+    const double delta_y = std::abs(coarse.pose.y - T_center_keyframe.y);
+    const double cell = submap.correlation->resolution_m();
+    if (std::max(delta_x, delta_y) > window->linear_m - cell ||
+        std::abs(WrapAngle(coarse.pose.yaw - T_center_keyframe.yaw)) >
+            window->angular_rad - coarse.angular_step_rad) {
+      ++stats->at_window_edge;
+      return false;
+    }
+  }
   ++stats->matched;
   refiner_.SelectPoints(*keyframe.scan, &refine_points_);
   const frontend::ScanToMapResult fine =
@@ -228,8 +269,9 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
       j = candidate / stride * stride;
     const Submap& submap = SubmapAt(keyframes, poses, j, wide);
     const Pose2 estimate = poses[j].Inverse() * poses[current];
+    const double path_m = keyframes[current].travelled_m - keyframes[j].travelled_m;
     LoopClosure closure;
-    if (!Verify(submap, keyframes[current], estimate, wide, &closure, &stats_)) continue;
+    if (!Verify(submap, keyframes[current], estimate, wide, path_m, &closure, &stats_)) continue;
     const double shift = (closure.edge.T_from_to.translation() - estimate.translation()).norm();
     if (options_.two_way_tolerance_m > 0.0 && shift > options_.two_way_min_shift_m &&
         !AgreesBack(keyframes, poses, current, j, closure, &own_built)) {
@@ -255,7 +297,7 @@ bool LoopCloser::AgreesBack(const std::vector<Keyframe>& keyframes, const std::v
   ++stats_.two_way_checks;
   LoopClosureStats ignored;  // the match back's own refusals are not candidates' refusals
   LoopClosure back;
-  if (!Verify(own_, keyframes[j], closure.edge.T_from_to.Inverse(), false, &back, &ignored))
+  if (!Verify(own_, keyframes[j], closure.edge.T_from_to.Inverse(), false, -1.0, &back, &ignored))
     return true;
   const Pose2 difference = back.edge.T_from_to * closure.edge.T_from_to;
   return difference.translation().norm() <= options_.two_way_tolerance_m &&

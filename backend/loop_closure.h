@@ -68,6 +68,25 @@ struct LoopClosureOptions {
   CorrelativeScanMatcherOptions narrow_search{2.0, 10.0 * M_PI / 180.0, 10.0, 400, 20, 5, 0.62};
   CorrelativeScanMatcherOptions wide_search{8.0, M_PI / 6.0, 10.0, 400, 20, 7, 0.66};
   CorrelationGridOptions correlation_grid;
+  // The estimate of a keyframe relative to one `path` metres back along the trajectory is
+  // taken to be at most drift_m + drift_per_m · path and drift_rad + drift_rad_per_m · path
+  // off: both searches look no farther (within their own windows). The wide window looks
+  // metres away for a drift that a long loop builds up; over a short one the only match that
+  // far is a look-alike (the office's periodic corridors gave 18 of 40 closures 0.8-10 m
+  // off from estimates 0.1 m right).
+  double drift_m = 0.5;
+  double drift_per_m = 0.05;
+  double drift_rad = 0.1;
+  double drift_rad_per_m = 0.01;
+  // The searches' prior: a match at the edge of that window scores this much less (mean
+  // cell score, linear in the distance and the turn), so of near-equal look-alikes the one
+  // nearest the estimate wins. In the office the look-alikes beat the true pose by 0.002-0.09.
+  double drift_prior_score = 0.1;
+  // At least this share of the scan's points, placed at the estimate, must fall on cells
+  // the candidate's submap knows, or the candidate is skipped (counted as little_overlap).
+  // On the corridor loop every closure the lap's end offered below it was a look-alike
+  // metres along the corridor; 0.5 cost ACES a closure (0.037 -> 0.059 m).
+  double min_overlap = 0.3;
   // Fine step: Gauss-Newton on the submap's distance map from the lattice match. A
   // refinement that moves farther than this from the lattice pose is refused.
   // No range margin: the submap spans the candidate's neighbours, not just the scans
@@ -103,6 +122,8 @@ struct LoopClosureOptions {
 // Counters of a LoopCloser, for report.json.
 struct LoopClosureStats {
   std::int64_t candidates = 0;       // candidates verified
+  std::int64_t little_overlap = 0;   // skipped: the submap hardly covers the scan's view
+  std::int64_t at_window_edge = 0;   // refused: the best pose lay on the window's edge
   std::int64_t matched = 0;          // passed the branch-and-bound score
   std::int64_t not_converged = 0;    // refinements stopped by the iteration limit (kept)
   std::int64_t moved = 0;            // refused: the refinement moved too far
@@ -162,8 +183,10 @@ class LoopCloser {
   void FillSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
                   Submap* submap);
   // Matches `keyframe`'s scan against `submap` from T_center_keyframe; counts into `stats`.
+  // `path_m` (the path between the two keyframes; < 0 for the match back: no such
+  // conditions) bounds the search window by the drift options and asks for min_overlap.
   bool Verify(const Submap& submap, const Keyframe& keyframe, const Pose2& T_center_keyframe,
-              bool wide, LoopClosure* closure, LoopClosureStats* stats);
+              bool wide, double path_m, LoopClosure* closure, LoopClosureStats* stats);
   // True unless candidate j's scan, matched back against the submap of keyframe `current`
   // (built once per Find: `own_built`), lands away from where `closure` puts it.
   bool AgreesBack(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,

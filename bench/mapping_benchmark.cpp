@@ -78,8 +78,11 @@ LaserScan SceneScan(const std::vector<Segment>& scene, const Pose2& laser, int b
 
 // Steady state of mapping: the grid already holds the room, the robot moves a little
 // between insertions (poses cycle through a small set, as successive scans would).
+// Arguments: beams; 1 with the default weak-miss margin near walls, 0 without.
 void BM_InsertScan(benchmark::State& state) {
   const int beams = static_cast<int>(state.range(0));
+  OccupancyGridOptions options;
+  if (state.range(1) == 0) options.miss_margin_m = 0.0;
   const std::vector<Segment> scene = OfficeScene();
   std::vector<Pose2> poses;
   std::vector<LaserScan> scans;
@@ -87,7 +90,7 @@ void BM_InsertScan(benchmark::State& state) {
     poses.emplace_back(-1.5 + 0.2 * k, -0.5 + 0.05 * k, 0.3 + 0.1 * k);
     scans.push_back(SceneScan(scene, poses.back(), beams));
   }
-  OccupancyGrid grid;
+  OccupancyGrid grid(options);
   for (int k = 0; k < 16; ++k) grid.InsertScan(scans[k], poses[k]);
   // Cells traced per scan (as InsertScan does: no-returns clear 5 m), for the cost per cell.
   double cells = 0.0;
@@ -109,7 +112,7 @@ void BM_InsertScan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * beams);
   state.counters["cells_per_scan"] = cells / 16.0;
 }
-BENCHMARK(BM_InsertScan)->Arg(181)->Arg(361)->Arg(1081)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InsertScan)->ArgsProduct({{181, 361, 1081}, {0, 1}})->Unit(benchmark::kMicrosecond);
 
 // A virtual scan of the mapped room (the per-particle cost of a ray-cast measurement).
 void BM_CastScan(benchmark::State& state) {

@@ -61,6 +61,23 @@ Value FreeThresholdValue(double p) {
   return static_cast<Value>(OccupancyGrid::kKnownBit + static_cast<int>(field));
 }
 
+// sin of the angle between beam i and the surface it hit, from the segments to its
+// neighbours' end points: of two neighbours that hit, the steeper segment (at a jump edge
+// the other one spans the gap); 1 (head-on) when neither hit. With a = Δangle, the segment
+// from r_i to r_j makes sin β = r_j sin a / |p_j − p_i| with the beam.
+template <typename IsHit>
+double SinIncidence(const LaserScan& scan, int i, double sin_a, double cos_a, const IsHit& is_hit) {
+  const double r = scan.ranges_m[i];
+  double best = -1.0;
+  for (const int j : {i - 1, i + 1}) {
+    if (j < 0 || j >= scan.size() || !is_hit(j)) continue;
+    const double rj = scan.ranges_m[j];
+    const double chord = std::sqrt(std::max(r * r + rj * rj - 2.0 * r * rj * cos_a, 1e-12));
+    best = std::max(best, rj * sin_a / chord);
+  }
+  return best < 0.0 ? 1.0 : std::clamp(best, 1e-3, 1.0);
+}
+
 }  // namespace
 
 double OccupancyGrid::CellEdgeM(int cell, double resolution_m) {
@@ -89,6 +106,10 @@ bool OccupancyGridOptions::IsValid(std::string* why) const {
     return fail("max_range_m must be > 0 and at most " + std::to_string(kMaxRangeCells) +
                 " cells (" + std::to_string(kMaxRangeCells * resolution_m) + " m)");
   if (!(no_return_clear_m >= 0.0)) return fail("no_return_clear_m must be >= 0");
+  if (!(miss_margin_m >= 0.0 && miss_margin_m <= max_range_m))
+    return fail("miss_margin_m must be in [0, max_range_m]");
+  if (!(miss_margin_scale > 0.0 && miss_margin_scale <= 1.0))
+    return fail("miss_margin_scale must be in (0, 1]");
   return true;
 }
 
@@ -267,6 +288,11 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
   const double step_sin = std::sin(scan.angle_increment_rad);
   ray_ends_.clear();
   CellBox box{origin, origin};  // holds every traced cell: rays are segments from the origin
+  const double margin_m = options_.miss_margin_m;
+  const auto is_hit = [&](int i) {
+    const double r = scan.ranges_m[i];
+    return std::isfinite(r) && r > scan.range_min_m && r < hit_limit_m;
+  };
   for (int i = 0; i < scan.size(); ++i) {
     const double r = scan.ranges_m[i];
     const bool valid = std::isfinite(r) && r > scan.range_min_m;
@@ -275,7 +301,15 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
     if (valid && length_m > 0.0) {
       const CellIndex end =
           WorldToCell(T_world_laser.x + length_m * dir_x, T_world_laser.y + length_m * dir_y);
-      ray_ends_.push_back({end, hit});
+      CellIndex margin_start = end;
+      if (hit && margin_m > 0.0) {
+        const double margin =
+            std::min(r, margin_m / SinIncidence(scan, i, std::abs(step_sin), step_cos, is_hit));
+        const double start_m = r - margin;
+        margin_start =
+            WorldToCell(T_world_laser.x + start_m * dir_x, T_world_laser.y + start_m * dir_y);
+      }
+      ray_ends_.push_back({end, margin_start, hit});
       box.min.x = std::min(box.min.x, end.x);
       box.min.y = std::min(box.min.y, end.y);
       box.max.x = std::max(box.max.x, end.x);
@@ -340,8 +374,18 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
   // Hits first: the marker then protects them from the misses of neighbouring beams.
   for (const RayEnd& end : ray_ends_)
     if (end.hit) update_once(end.cell.x, end.cell.y, hit_units, clamp_high);
+  // Then the margins (weak misses), so the full misses of other beams cannot overwrite
+  // them, then the rest of each ray.
+  if (margin_m > 0.0) {
+    const int margin_units = ToUnits(options_.miss_log_odds * options_.miss_margin_scale * weight);
+    for (const RayEnd& end : ray_ends_) {
+      if (end.margin_start == end.cell) continue;
+      TraceLine(end.margin_start.x, end.margin_start.y, end.cell.x, end.cell.y,
+                [&](int x, int y) { update_once(x, y, margin_units, clamp_low); });
+    }
+  }
   for (const RayEnd& end : ray_ends_) {
-    TraceLine(origin.x, origin.y, end.cell.x, end.cell.y,
+    TraceLine(origin.x, origin.y, end.margin_start.x, end.margin_start.y,
               [&](int x, int y) { update_once(x, y, miss_units, clamp_low); });
   }
   // Unmark by sweeping every touched tile: a sequential, vectorised pass over 8 KB blocks,

@@ -355,6 +355,18 @@ backend:
     two_way_tolerance_m: 0.3
     # ... or turned this much.
     two_way_tolerance_rad: 0.05
+    # Searches look at most this + drift_per_m x path metres from the estimate ...
+    drift_m: 0.5
+    # ... path: metres travelled between the two keyframes.
+    drift_per_m: 0.05
+    # ... and this + drift_rad_per_m x path radians ...
+    drift_rad: 0.1
+    # ... of it (within each search's own window).
+    drift_rad_per_m: 0.01
+    # A match at that window's edge scores this much less: the nearest look-alike wins.
+    drift_prior_score: 0.1
+    # Candidates whose submap holds less than this share of the scan at the estimate: skipped.
+    min_overlap: 0.3
     # Branch-and-bound search while the search radius fits its window.
     narrow_search:
       # Translations searched: +- this around the estimate in x and y (metres).
@@ -466,6 +478,10 @@ grid:
   max_range_m: 30.0
   # No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.
   no_return_clear_m: 5.0
+  # Cells within this of the surface a beam hit (across it) get weaker misses; 0 disables.
+  miss_margin_m: 0.25
+  # ... they get this share of miss_log_odds (in (0, 1]): grazing beams keep walls.
+  miss_margin_scale: 0.25
 
 # Monte Carlo localization in a saved map (hslam localize).
 localization:

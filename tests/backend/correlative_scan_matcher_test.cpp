@@ -10,6 +10,7 @@
 
 #include "core/builtin_worlds.h"
 #include "core/simulator.h"
+#include "mapping/occupancy_grid.h"
 #include "tests/testing/test_support.h"
 
 namespace hslam::backend {
@@ -248,6 +249,70 @@ TEST(CorrelativeScanMatcherTest, BranchAndBoundFindsTheExhaustiveSearchsBestScor
       }
     }
   }
+}
+
+TEST(CorrelativeScanMatcherTest, BranchAndBoundFindsTheExhaustiveBestUnderAWindowsPrior) {
+  const Scene& scene = OfficeScene();
+  std::mt19937_64 rng(9);
+  LaserScan scan;
+  std::vector<Eigen::Vector2d> points;
+  CorrelativeScanMatcherOptions options;
+  options.linear_window_m = 1.0;
+  options.angular_window_rad = 8 * kDegree;
+  options.min_score = 0.0;
+  CorrelativeScanMatcher matcher(options);
+  // Narrower than the options' window, with a prior strong enough to move the best pose.
+  const CorrelativeScanMatcher::Window window{0.6, 5 * kDegree, 0.2, 0.5};
+  for (int trial = 0; trial < 3; ++trial) {
+    const Pose2 truth = scene.T_map_world * RandomViewIn(scene, kRoomB1, rng, &scan);
+    matcher.SelectPoints(scan, &points);
+    const Pose2 center = Perturb(truth, 0.4, 3 * kDegree, rng);
+    const CorrelativeMatchResult fast = matcher.Match(scene.grid, points, center, window);
+    const CorrelativeMatchResult slow = matcher.MatchExhaustive(scene.grid, points, center, window);
+    ASSERT_TRUE(fast.matched() && slow.matched());
+    EXPECT_EQ(fast.score, slow.score) << "trial " << trial;
+    EXPECT_TRUE(testing::PoseNear(fast.pose, slow.pose, 1e-9, 1e-9)) << "trial " << trial;
+    EXPECT_LE((fast.pose.translation() - center.translation()).norm(), 0.6 + 1e-9);
+    EXPECT_LE(std::abs(WrapAngle(fast.pose.yaw - center.yaw)), 5 * kDegree + fast.angular_step_rad);
+  }
+}
+
+TEST(CorrelativeScanMatcherTest, TheWindowsPriorPicksTheNearestOfALookAlikeCorridor) {
+  // A straight, featureless corridor 20 m long and 2 m wide: every shift along it fits the
+  // scan equally well. Without a prior the search returns one of them; with one, the
+  // estimate.
+  mapping::OccupancyGrid submap;
+  for (int x = -200; x < 200; ++x) {
+    submap.Update({x, 20}, 3.5);
+    submap.Update({x, -21}, 3.5);
+    for (int y = -20; y < 20; ++y) submap.Update({x, y}, -2.0);
+  }
+  CorrelativeScanMatcherOptions options;
+  options.linear_window_m = 2.0;
+  CorrelationGrid grid;
+  grid.Build(submap, options);
+  LaserScan scan;
+  scan.angle_min_rad = -M_PI / 2;
+  scan.angle_increment_rad = M_PI / 180;
+  scan.range_max_m = 8.0;
+  for (int i = 0; i <= 180; ++i) {
+    const double a = scan.angle_min_rad + i * scan.angle_increment_rad;
+    const double r = std::abs(std::sin(a)) > 1e-6 ? 1.025 / std::abs(std::sin(a)) : 99.0;
+    scan.ranges_m.push_back(static_cast<float>(r < 4.0 ? r : scan.range_max_m));
+  }
+  CorrelativeScanMatcher matcher(options);
+  const Pose2 center(0.025, 0.025, 0.0);  // the truth
+  const CorrelativeMatchResult free = matcher.Match(grid, scan, center);
+  ASSERT_TRUE(free.matched());
+  EXPECT_GT(std::abs(free.pose.x - center.x), 0.5);  // a look-alike
+  std::vector<Eigen::Vector2d> points;
+  matcher.SelectPoints(scan, &points);
+  const CorrelativeMatchResult prior = matcher.Match(
+      grid, points, center, CorrelativeScanMatcher::Window{2.0, M_PI / 6, 0.05, 0.05});
+  ASSERT_TRUE(prior.matched());
+  // At the estimate; a turn of one step (the farthest point moves one cell) fits as well.
+  EXPECT_TRUE(testing::PoseNear(prior.pose, center, 1e-9, 1.01 * prior.angular_step_rad));
+  EXPECT_NEAR(prior.score, free.score, 0.01);  // the unpenalised score of an equal fit
 }
 
 TEST(CorrelativeScanMatcherTest, ScansFromOtherRoomsScoreBelowMinScore) {

@@ -42,7 +42,7 @@ TEST_P(FrontendAccuracyTest, RelationErrorStaysBounded) {
 
 INSTANTIATE_TEST_SUITE_P(Radish, FrontendAccuracyTest,
                          ::testing::Values(Bounds{"intel", 0.050, 0.60},
-                                           Bounds{"aces", 0.200, 1.00},
+                                           Bounds{"aces", 0.060, 0.60},
                                            Bounds{"fr079", 0.050, 0.70}),
                          [](const auto& info) { return std::string(info.param.log); });
 

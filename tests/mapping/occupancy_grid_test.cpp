@@ -178,7 +178,9 @@ class RoomScanTest : public ::testing::Test {
 };
 
 TEST_F(RoomScanTest, MarksWallsOccupiedAndTheInsideFreeOncePerScan) {
-  OccupancyGrid grid;
+  OccupancyGridOptions full_misses;  // the weak misses near walls have their own tests
+  full_misses.miss_margin_m = 0.0;
+  OccupancyGrid grid(full_misses);
   grid.InsertScan(RoomScan(robot_), robot_);
 
   // Every wall cell (corners aside) gets exactly one hit: the hit-first, once-per-scan rule
@@ -311,10 +313,81 @@ TEST(OccupancyGridScanTest, HitEndsInTheCellOfTheReading) {
   OccupancyGrid grid;
   grid.InsertScan(SingleBeam(1.0f, 8.0), Pose2(0.025, 0.025, 0.0));  // end at x = 1.025
   EXPECT_NEAR(grid.LogOdds({20, 0}), 0.85, kQuantum);
-  EXPECT_NEAR(grid.LogOdds({19, 0}), -0.4, kQuantum);
+  // The default margin: the last 0.25 m before a head-on hit get a quarter of the miss.
+  EXPECT_NEAR(grid.LogOdds({19, 0}), -0.1, kQuantum);
+  EXPECT_NEAR(grid.LogOdds({14, 0}), -0.4, kQuantum);
   EXPECT_FALSE(grid.IsKnown({21, 0}));
   grid.InsertScan(SingleBeam(1.0f, 8.0), Pose2(std::nan(""), 0.0, 0.0));  // ignored
   EXPECT_NEAR(grid.LogOdds({20, 0}), 0.85, kQuantum);
+}
+
+// A fan of beams from (0, 0.525) along +x, 2° to 30° up, ending on the line y = wall_y.
+LaserScan GrazingFan(double wall_y) {
+  LaserScan scan;
+  scan.angle_min_rad = 2.0 * M_PI / 180.0;
+  scan.angle_increment_rad = 0.5 * M_PI / 180.0;
+  scan.range_max_m = 30.0;
+  for (double a = scan.angle_min_rad; a < 30.0 * M_PI / 180.0; a += scan.angle_increment_rad)
+    scan.ranges_m.push_back(static_cast<float>((wall_y - 0.525) / std::sin(a)));
+  return scan;
+}
+
+TEST(OccupancyGridScanTest, MissMarginKeepsAWallThatGrazingBeamsPassANearbyPassBehind) {
+  // A wall mapped in cell row 20 (y in [1.00, 1.05)); a later pass, 4 cm off, sees it in
+  // row 21, and its grazing beams cross row 20 for metres. Full misses erase the wall
+  // there; the margin's weak misses keep it.
+  const Pose2 robot(0.0, 0.525, 0.0);
+  OccupancyGridOptions with_margin;
+  with_margin.miss_margin_m = 0.2;
+  with_margin.miss_margin_scale = 0.25;
+  OccupancyGridOptions without_margin;
+  without_margin.miss_margin_m = 0.0;
+  for (const bool margin : {true, false}) {
+    OccupancyGrid grid(margin ? with_margin : without_margin);
+    for (int x = 0; x < 300; ++x) grid.Update({x, 20}, 3.5);
+    for (int k = 0; k < 10; ++k) grid.InsertScan(GrazingFan(1.065), robot);
+    int occupied = 0, crossed = 0, second_wall = 0;
+    for (int x = 20; x < 200; ++x) {  // 1 to 10 m along the wall
+      if (grid.Probability({x, 21}) >= 0.65f) ++second_wall;
+      if (grid.LogOdds({x, 20}) == 3.5f) continue;
+      ++crossed;
+      if (grid.Probability({x, 20}) >= 0.65f) ++occupied;
+    }
+    ASSERT_GT(crossed, 100) << margin;
+    if (margin)
+      EXPECT_EQ(occupied, crossed);
+    else
+      EXPECT_LT(occupied, crossed / 4);
+    EXPECT_GT(second_wall, 20) << margin;
+  }
+}
+
+TEST(OccupancyGridScanTest, MissMarginWeakensOnlyTheCellsNearTheHit) {
+  // One beam, no neighbours: taken as head-on, so the margin is miss_margin_m long.
+  OccupancyGridOptions options;
+  options.miss_margin_m = 0.2;
+  options.miss_margin_scale = 0.25;
+  OccupancyGrid grid(options);
+  grid.InsertScan(SingleBeam(2.0f, 8.0), Pose2(0.025, 0.025, 0.0));  // end at x = 2.025
+  EXPECT_NEAR(grid.LogOdds({40, 0}), 0.85, kQuantum);
+  for (int x = 0; x <= 35; ++x) EXPECT_NEAR(grid.LogOdds({x, 0}), -0.4, kQuantum) << x;
+  for (int x = 36; x <= 39; ++x) EXPECT_NEAR(grid.LogOdds({x, 0}), -0.1, kQuantum) << x;
+}
+
+TEST(OccupancyGridOptionsTest, MissMarginIsValidated) {
+  std::string why;
+  OccupancyGridOptions options;
+  options.miss_margin_m = -0.1;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("miss_margin_m"), std::string::npos);
+  options.miss_margin_m = std::nan("");
+  EXPECT_FALSE(options.IsValid(&why));
+  options = OccupancyGridOptions();
+  options.miss_margin_scale = 0.0;
+  EXPECT_FALSE(options.IsValid(&why));
+  EXPECT_NE(why.find("miss_margin_scale"), std::string::npos);
+  options.miss_margin_scale = 1.5;
+  EXPECT_FALSE(options.IsValid(&why));
 }
 
 TEST(OccupancyGridTest, CloneSharesTilesCopyOnWrite) {
