@@ -203,12 +203,15 @@ bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
   if (window) {
     // A best pose on the window's edge most likely stands for a better one beyond it: the
     // drift exceeded the window, and the pose found is a near miss, not a closure.
+    // The window searched: the drift's, within the search's own.
+    const double linear_m = std::min(window->linear_m, matcher.options().linear_window_m);
+    const double angular_rad = std::min(window->angular_rad, matcher.options().angular_window_rad);
     const double delta_x = std::abs(coarse.pose.x - T_center_keyframe.x);
     const double delta_y = std::abs(coarse.pose.y - T_center_keyframe.y);
     const double cell = submap.correlation->resolution_m();
-    if (std::max(delta_x, delta_y) > window->linear_m - cell ||
+    if (std::max(delta_x, delta_y) > linear_m - cell ||
         std::abs(WrapAngle(coarse.pose.yaw - T_center_keyframe.yaw)) >
-            window->angular_rad - coarse.angular_step_rad) {
+            angular_rad - coarse.angular_step_rad) {
       ++stats->at_window_edge;
       return false;
     }
