@@ -307,13 +307,11 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   }
   const double resolution = grid.resolution_m();
   grid_resolution_ = resolution;
-  const double linear_window_m = window
-                                     ? std::clamp(window->linear_m, 0.0, options_.linear_window_m)
-                                     : options_.linear_window_m;
-  const double angular_window_rad =
-      window ? std::clamp(window->angular_rad, 0.0, options_.angular_window_rad)
-             : options_.angular_window_rad;
-  linear_cells_ = static_cast<int>(std::ceil(linear_window_m / resolution - 1e-9));
+  linear_window_m_ = window ? std::clamp(window->linear_m, 0.0, options_.linear_window_m)
+                            : options_.linear_window_m;
+  angular_window_rad_ = window ? std::clamp(window->angular_rad, 0.0, options_.angular_window_rad)
+                               : options_.angular_window_rad;
+  linear_cells_ = static_cast<int>(std::ceil(linear_window_m_ / resolution - 1e-9));
   if (grid.levels() < options_.branch_and_bound_depth || grid.search_cells_ < linear_cells_)
     Die("CorrelativeScanMatcher::Match", "the grid was built for a smaller window or depth");
   // Hess et al. Eq. 7: the step that moves the farthest point by at most one cell.
@@ -322,7 +320,7 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   angular_step_rad_ = std::acos(
       std::clamp(1.0 - resolution * resolution / (2.0 * max_range * max_range), -1.0, 1.0));
   const int half_angles =
-      static_cast<int>(std::ceil(angular_window_rad / angular_step_rad_ - 1e-9));
+      static_cast<int>(std::ceil(angular_window_rad_ / angular_step_rad_ - 1e-9));
   num_angles_ = 2 * half_angles + 1;
   result->angular_step_rad = angular_step_rad_;
   const double sum_per_score = double{CorrelationGrid::kMaxValue} * num_points_;
@@ -461,6 +459,10 @@ void CorrelativeScanMatcher::Finish(const Pose2& center, const Candidate& best,
   result->pose = Pose2(center.x + best.x * grid_resolution_, center.y + best.y * grid_resolution_,
                        center.yaw + (best.angle - half_angles) * angular_step_rad_);
   result->score = static_cast<double>(raw) / (CorrelationGrid::kMaxValue * num_points_);
+  result->on_window_edge =
+      std::max(std::abs(result->pose.x - center.x), std::abs(result->pose.y - center.y)) >
+          linear_window_m_ - grid_resolution_ ||
+      std::abs(WrapAngle(result->pose.yaw - center.yaw)) > angular_window_rad_ - angular_step_rad_;
 }
 
 CorrelativeScanMatcher::Candidate CorrelativeScanMatcher::NoneFound() const {

@@ -137,6 +137,9 @@ struct CorrelativeMatchResult {
   double angular_step_rad = 0.0;
   // Search-tree nodes (and leaves) scored, for statistics.
   std::int64_t nodes_scored = 0;
+  // The pose lies within one lattice step of the edge of the window searched (when
+  // matched): a better pose may lie beyond it.
+  bool on_window_edge = false;
 
   bool matched() const { return status == CorrelativeMatchStatus::kMatched; }
 };
@@ -238,7 +241,9 @@ class CorrelativeScanMatcher {
   int stride_ = 0;  // the grid's row length
   double angular_step_rad_ = 0.0;
   double grid_resolution_ = 0.05;
-  int min_sum_ = 0;                 // smallest accepted sum of values
+  int min_sum_ = 0;               // smallest accepted sum of values
+  double linear_window_m_ = 0.0;  // the window of this call, within the options' ...
+  double angular_window_rad_ = 0.0;
   double penalty_per_cell_ = 0.0;   // the window's prior in sum units per cell of shift ...
   double penalty_per_angle_ = 0.0;  // ... and per angular step
   std::int64_t nodes_scored_ = 0;

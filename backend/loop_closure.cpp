@@ -200,21 +200,11 @@ bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
   const CorrelativeMatchResult coarse =
       matcher.Match(*submap.correlation, points_, T_center_keyframe, window);
   if (!coarse.matched()) return false;
-  if (window) {
-    // A best pose on the window's edge most likely stands for a better one beyond it: the
-    // drift exceeded the window, and the pose found is a near miss, not a closure.
-    // The window searched: the drift's, within the search's own.
-    const double linear_m = std::min(window->linear_m, matcher.options().linear_window_m);
-    const double angular_rad = std::min(window->angular_rad, matcher.options().angular_window_rad);
-    const double delta_x = std::abs(coarse.pose.x - T_center_keyframe.x);
-    const double delta_y = std::abs(coarse.pose.y - T_center_keyframe.y);
-    const double cell = submap.correlation->resolution_m();
-    if (std::max(delta_x, delta_y) > linear_m - cell ||
-        std::abs(WrapAngle(coarse.pose.yaw - T_center_keyframe.yaw)) >
-            angular_rad - coarse.angular_step_rad) {
-      ++stats->at_window_edge;
-      return false;
-    }
+  if (window && coarse.on_window_edge) {
+    // Most likely a better pose lies beyond the edge: the drift exceeded the window, and the
+    // pose found is a near miss, not a closure.
+    ++stats->at_window_edge;
+    return false;
   }
   ++stats->matched;
   refiner_.SelectPoints(*keyframe.scan, &refine_points_);

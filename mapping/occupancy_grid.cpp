@@ -296,7 +296,7 @@ void OccupancyGrid::InsertScan(const LaserScan& scan, const Pose2& T_world_robot
   for (int i = 0; i < scan.size(); ++i) {
     const double r = scan.ranges_m[i];
     const bool valid = std::isfinite(r) && r > scan.range_min_m;
-    const bool hit = valid && r < hit_limit_m;
+    const bool hit = is_hit(i);
     const double length_m = hit ? r : clear_m;
     if (valid && length_m > 0.0) {
       const CellIndex end =
