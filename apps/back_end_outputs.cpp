@@ -102,12 +102,14 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   count("loop_candidates", static_cast<double>(stats.search.candidates));
   count("loops_little_overlap", static_cast<double>(stats.search.little_overlap));
   count("loops_at_window_edge", static_cast<double>(stats.search.at_window_edge));
+  count("loops_ambiguous", static_cast<double>(stats.search.ambiguous));
   count("loops_matched", static_cast<double>(stats.search.matched));
   count("loops_refused_refinement",
         static_cast<double>(stats.search.moved + stats.search.few_inliers));
   count("loops_checked_two_way", static_cast<double>(stats.search.two_way_checks));
   count("loops_refused_two_way", static_cast<double>(stats.search.refused_two_way));
   count("loops_verified", static_cast<double>(stats.search.found));
+  count("loops_corridor", static_cast<double>(stats.search.corridor));
   count("loop_submaps_built", static_cast<double>(stats.search.submaps_built));
   count("loops_inconsistent", stats.loops_inconsistent);
   count("loops_lone", stats.loops_lone);

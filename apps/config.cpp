@@ -242,6 +242,9 @@ void Schema::AddLaserOdometry(frontend::LaserOdometryOptions* o) {
          "... growth of the heading sigma per metre travelled.");
   Number("odometry_sigma_rad_per_rad", &o->odometry_sigma_rad_per_rad,
          "... growth of the heading sigma per radian turned.");
+  Boolean("odometry_along_corridors", &o->odometry_along_corridors,
+          "Along a corridor's axis the wheel odometry decides: the match's information there is "
+          "dropped.");
   Number("gate_chi2", &o->gate_chi2,
          "Matches further than this squared Mahalanobis distance from the guess are rejected.");
   Number("odometry_glitch_m", &o->odometry_glitch_m,
@@ -390,6 +393,8 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
       "The rebuilt filter map holds the keyframes within this of the newest (metres; 0: all) ...");
   Number("feedback_map_cell_m", &hybrid->feedback_map_cell_m,
          "... the newest per cell of this size and heading quadrant (metres; 0: all of them).");
+  Boolean("final_keyframe", &hybrid->final_keyframe,
+          "The run's last scan becomes a keyframe and is searched for loops (ends at the start).");
   Boolean("scan_alignment", &hybrid->alignment.enabled,
           "At the end, refine each placed scan against the scans just before and after it ...");
   Integer("scan_alignment_window", &hybrid->alignment.window_scans, "... this many on each side.");
@@ -444,6 +449,11 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Number(
       "min_overlap", &l->min_overlap,
       "Candidates whose submap holds less than this share of the scan at the estimate: skipped.");
+  Number("ridge_score", &l->ridge_score,
+         "Poses within this of the best score (0: off) at least ridge_min_m from it ...");
+  Number("ridge_min_m", &l->ridge_min_m,
+         "... make a match ambiguous (refused), but for one direction: a corridor closure ...");
+  Number("ridge_step_m", &l->ridge_step_m, "... (the test's step, metres).");
   Begin("narrow_search", "Branch-and-bound search while the search radius fits its window.");
   AddCorrelativeSearch(&l->narrow_search);
   End();

@@ -6,6 +6,7 @@ add_library(hslam_backend
   hybrid_slam.cpp
   scan_alignment.cpp
   internal/linear_initial_guess.cpp
+  internal/match_ridge.cpp
 )
 target_include_directories(hslam_backend PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_backend PUBLIC hslam_core hslam_mapping hslam_frontend Ceres::ceres)

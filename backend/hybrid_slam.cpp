@@ -96,6 +96,9 @@ Trajectory PlaceScans(const std::vector<Keyframe>& keyframes, const std::vector<
 
 namespace {
 
+// Below this motion (metres, radians) since the last keyframe the last scan adds nothing.
+constexpr double kFinalKeyframeMinMotion = 0.05;
+
 // The hook's state: keyframe selection, feedback, and each scan's place relative to its
 // keyframe.
 class Pipeline {
@@ -131,12 +134,39 @@ class Pipeline {
         if (update.optimized && options_.feedback) Feedback(&filter, back_end);
       }
     }
+    last_scan_ = &scan;
+    last_scan_number_ = scan_number;
+    last_track_ = input.track;
     scan_times_.push_back(scan.time_s);
     keyframe_of_scan_.push_back(static_cast<int>(back_end.keyframes().size()) - 1);
     // Recomputed: a feedback above moved the frame.
     const Pose2 now = update_pose_ * (update_track_.Inverse() * input.track);
     relative_.push_back(use_track ? keyframe_track_.Inverse() * input.track
                                   : keyframe_pose_.Inverse() * now);
+    return Status::Ok();
+  }
+
+  // The run's last scan becomes a keyframe when it is none and the robot moved since the
+  // last one: a run that ends where it began then closes its loop where the last scan sees
+  // what the first keyframes saw.
+  Status AddFinalKeyframe() {
+    BackEnd& back_end = *run_->back_end;
+    if (!options_.final_keyframe || last_scan_ == nullptr || back_end.keyframes().empty() ||
+        back_end.keyframes().back().scan_index == last_scan_number_)
+      return Status::Ok();
+    const bool use_track =
+        options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack;
+    const Pose2 pose = update_pose_ * (update_track_.Inverse() * last_track_);
+    const Pose2 measured =
+        use_track ? keyframe_track_.Inverse() * last_track_ : keyframe_pose_.Inverse() * pose;
+    if (measured.Norm() < kFinalKeyframeMinMotion &&
+        std::abs(measured.yaw) < kFinalKeyframeMinMotion)
+      return Status::Ok();
+    if (Status s = back_end.AddKeyframe(*last_scan_, last_scan_number_, measured); !s.ok())
+      return s;
+    keyframe_motions_.push_back(measured);
+    keyframe_of_scan_.back() = static_cast<int>(back_end.keyframes().size()) - 1;
+    relative_.back() = Pose2();
     return Status::Ok();
   }
 
@@ -176,6 +206,9 @@ class Pipeline {
   std::vector<double> scan_times_;
   std::vector<int> keyframe_of_scan_;
   std::vector<Pose2> relative_;
+  const LaserScan* last_scan_ = nullptr;
+  int last_scan_number_ = -1;
+  Pose2 last_track_;
 };
 
 }  // namespace
@@ -202,6 +235,7 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
       !s.ok())
     return s;
   const Stopwatch finish;
+  if (Status s = pipeline.AddFinalKeyframe(); !s.ok()) return s;
   if (Status s = run->back_end->Finish(); !s.ok()) return s;
   run->trajectory = pipeline.Place();
   if (options.alignment.enabled) {

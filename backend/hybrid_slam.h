@@ -46,6 +46,12 @@ struct HybridSlamOptions {
   // quadrant (0: every keyframe): a place driven through for the tenth time costs the
   // rebuild no more than one driven through once.
   double feedback_map_cell_m = 1.0;
+  // The run's last scan becomes a keyframe (and is searched for loops) when the robot
+  // moved since the last keyframe: a run that ends where it started closes its loop there,
+  // where the last scan sees what the first keyframes saw. One a keyframe's spacing short,
+  // it sees the start's surroundings from behind, which the first keyframes never saw (the
+  // simulated corridor loop: 2 of 5 seeds close only so).
+  bool final_keyframe = true;
   // The final pass that refines every placed scan against its neighbours.
   ScanAlignmentOptions alignment;
 

@@ -1,11 +1,14 @@
 #include "backend/loop_closure.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
+
+#include "backend/internal/match_ridge.h"
 
 namespace hslam::backend {
 namespace {
@@ -59,6 +62,9 @@ bool LoopClosureOptions::IsValid(std::string* why) const {
   if (!(drift_prior_score >= 0.0 && drift_prior_score <= 1.0))
     return fail("drift_prior_score must be in [0, 1]");
   if (!(min_overlap >= 0.0 && min_overlap <= 1.0)) return fail("min_overlap must be in [0, 1]");
+  if (!(ridge_score >= 0.0 && ridge_score <= 1.0 && ridge_min_m > 0.0 && ridge_step_m > 0.0 &&
+        ridge_step_m <= ridge_min_m))
+    return fail("ridge_score must be in [0, 1], 0 < ridge_step_m <= ridge_min_m");
   if (!(two_way_min_shift_m >= 0.0 && two_way_tolerance_m >= 0.0 && two_way_tolerance_rad >= 0.0))
     return fail("two_way_min_shift_m and the two-way tolerances must be >= 0");
   return true;
@@ -173,6 +179,41 @@ void LoopCloser::FillSubmap(const std::vector<Keyframe>& keyframes, const std::v
                              submap->wide ? options_.wide_search : options_.narrow_search);
 }
 
+double LoopCloser::ScoreAt(const Submap& submap, const Pose2& pose) const {
+  if (points_.empty()) return 0.0;
+  int sum = 0;
+  for (const Eigen::Vector2d& p : points_)
+    sum += submap.correlation->Value(0, submap.grid.WorldToCell(pose * p));
+  return static_cast<double>(sum) / (CorrelationGrid::kMaxValue * points_.size());
+}
+
+bool LoopCloser::PassesRidgeTest(const Submap& submap, const Pose2& best, double reach_m,
+                                 bool* corridor, Eigen::Vector2d* along) const {
+  *corridor = false;
+  if (options_.ridge_score <= 0.0) return true;
+  // How far from the best pose, along each of the directions over a half turn
+  // (either way), the poses keep scoring within ridge_score of it without a break.
+  const double threshold = ScoreAt(submap, best) - options_.ridge_score;
+  internal::RidgeReach reach{};
+  for (int k = 0; k < internal::kRidgeDirections; ++k) {
+    const double angle = M_PI * k / internal::kRidgeDirections;
+    const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
+    for (const double sign : {1.0, -1.0}) {
+      for (int step = 1; step * options_.ridge_step_m <= reach_m + 1e-9; ++step) {
+        const double s = sign * step * options_.ridge_step_m;
+        if (ScoreAt(submap, Pose2(best.x + s * u.x(), best.y + s * u.y(), best.yaw)) < threshold)
+          break;
+        reach[k] = std::max(reach[k], std::abs(s));
+      }
+    }
+  }
+  const internal::Ridge ridge = internal::ClassifyRidge(reach, options_.ridge_min_m);
+  if (ridge.shape == internal::Ridge::Shape::kAmbiguous) return false;
+  *corridor = ridge.shape == internal::Ridge::Shape::kCorridor;
+  *along = Eigen::Vector2d(std::cos(ridge.direction_rad), std::sin(ridge.direction_rad));
+  return true;
+}
+
 bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
                         const Pose2& T_center_keyframe, bool wide, double path_m,
                         LoopClosure* closure, LoopClosureStats* stats) {
@@ -200,7 +241,28 @@ bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
   const CorrelativeMatchResult coarse =
       matcher.Match(*submap.correlation, points_, T_center_keyframe, window);
   if (!coarse.matched()) return false;
-  if (window && coarse.on_window_edge) {
+  const double linear_m = std::min(matcher.options().linear_window_m,
+                                   window ? window->linear_m : matcher.options().linear_window_m);
+  bool corridor = false;
+  Eigen::Vector2d along = Eigen::Vector2d::UnitX();
+  if (!PassesRidgeTest(submap, coarse.pose, linear_m, &corridor, &along)) {
+    ++stats->ambiguous;
+    return false;
+  }
+  bool on_edge = coarse.on_window_edge;
+  if (corridor) {
+    // Where along the corridor the match lies says nothing: only across it and the turn
+    // can lie on the window's edge.
+    const Eigen::Vector2d across(-along.y(), along.x());
+    const double angular_rad =
+        std::min(matcher.options().angular_window_rad,
+                 window ? window->angular_rad : matcher.options().angular_window_rad);
+    on_edge = std::abs(across.dot(coarse.pose.translation() - T_center_keyframe.translation())) >
+                  linear_m - options_.submap_resolution_m ||
+              std::abs(WrapAngle(coarse.pose.yaw - T_center_keyframe.yaw)) >
+                  angular_rad - coarse.angular_step_rad;
+  }
+  if (window && on_edge) {
     // Most likely a better pose lies beyond the edge: the drift exceeded the window, and the
     // pose found is a near miss, not a closure.
     ++stats->at_window_edge;
@@ -232,7 +294,18 @@ bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
   covariance.diagonal() += Eigen::Vector3d(options_.floor_sigma_m * options_.floor_sigma_m,
                                            options_.floor_sigma_m * options_.floor_sigma_m,
                                            options_.floor_sigma_rad * options_.floor_sigma_rad);
-  closure->edge.T_from_to = fine.pose;
+  Pose2 T = fine.pose;
+  if (corridor) {
+    // Along the corridor: the estimate's place, as uncertain as the window is wide.
+    const Eigen::Vector2d t =
+        fine.pose.translation() +
+        along * along.dot(T_center_keyframe.translation() - fine.pose.translation());
+    T = Pose2(t.x(), t.y(), fine.pose.yaw);
+    covariance.topLeftCorner<2, 2>() += linear_m * linear_m * along * along.transpose();
+  }
+  closure->corridor = corridor;
+  closure->along = along;
+  closure->edge.T_from_to = T;
   closure->edge.information = covariance.inverse();
   closure->edge.information =
       0.5 * (closure->edge.information + closure->edge.information.transpose()).eval();
@@ -265,7 +338,9 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
     const double path_m = keyframes[current].travelled_m - keyframes[j].travelled_m;
     LoopClosure closure;
     if (!Verify(submap, keyframes[current], estimate, wide, path_m, &closure, &stats_)) continue;
-    const double shift = (closure.edge.T_from_to.translation() - estimate.translation()).norm();
+    Eigen::Vector2d offset = closure.edge.T_from_to.translation() - estimate.translation();
+    if (closure.corridor) offset -= closure.along * closure.along.dot(offset);
+    const double shift = offset.norm();
     if (options_.two_way_tolerance_m > 0.0 && shift > options_.two_way_min_shift_m &&
         !AgreesBack(keyframes, poses, current, j, closure, &own_built)) {
       ++stats_.refused_two_way;
@@ -274,6 +349,7 @@ std::vector<LoopClosure> LoopCloser::Find(const std::vector<Keyframe>& keyframes
     closure.edge.from = keyframes[j].id;
     closure.edge.to = keyframes[current].id;
     ++stats_.found;
+    stats_.corridor += closure.corridor ? 1 : 0;
     found.push_back(closure);
   }
   return found;
@@ -293,7 +369,13 @@ bool LoopCloser::AgreesBack(const std::vector<Keyframe>& keyframes, const std::v
   if (!Verify(own_, keyframes[j], closure.edge.T_from_to.Inverse(), false, -1.0, &back, &ignored))
     return true;
   const Pose2 difference = back.edge.T_from_to * closure.edge.T_from_to;
-  return difference.translation().norm() <= options_.two_way_tolerance_m &&
+  // Along a corridor the two matches agree by construction or say nothing: across only.
+  Eigen::Vector2d apart = difference.translation();
+  if (closure.corridor) {
+    const Eigen::Vector2d along = Eigen::Rotation2Dd(-closure.edge.T_from_to.yaw) * closure.along;
+    apart -= along * along.dot(apart);
+  }
+  return apart.norm() <= options_.two_way_tolerance_m &&
          std::abs(difference.yaw) <= options_.two_way_tolerance_rad;
 }
 

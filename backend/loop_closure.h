@@ -103,6 +103,19 @@ struct LoopClosureOptions {
   double refinement_covariance_scale = 10.0;
   double floor_sigma_m = 0.03;
   double floor_sigma_rad = 0.01;
+  // Ridge test of a match: when the poses keep scoring within ridge_score of the best one
+  // for ridge_min_m or more from it (walking ridge_step_m at a time, without a break), along
+  // one direction only (a corridor: its walls fit wherever along it), the closure keeps the
+  // estimate's place along that direction and says only where across it and how turned the
+  // keyframe is; along directions far apart, the match is refused as ambiguous. The corridor
+  // loop's start: the lap's end fits the first keyframes' submap within 0.05 of the best
+  // score over 1.8 m along the corridor, and the submap's coverage, which ends at the first
+  // keyframe, picked the far end of that stretch: 1-2 m off, refused by the match back, the
+  // loop left open (0.21-0.39 m ATE over seeds 1-5; with corridor closures 0.04-0.09 m).
+  // 0: off.
+  double ridge_score = 0.03;
+  double ridge_min_m = 0.3;
+  double ridge_step_m = 0.1;
   // Matched back: a closure that moves the new keyframe farther than two_way_min_shift_m
   // from its estimate is refused when the candidate's own scan, matched by the narrow
   // search against the new keyframe's submap (the keyframes just before it) from where the
@@ -124,6 +137,7 @@ struct LoopClosureStats {
   std::int64_t candidates = 0;       // candidates verified
   std::int64_t little_overlap = 0;   // skipped: the submap hardly covers the scan's view
   std::int64_t at_window_edge = 0;   // refused: the best pose lay on the window's edge
+  std::int64_t ambiguous = 0;        // refused: poses apart score about as well as the best
   std::int64_t matched = 0;          // passed the branch-and-bound score
   std::int64_t not_converged = 0;    // refinements stopped by the iteration limit (kept)
   std::int64_t moved = 0;            // refused: the refinement moved too far
@@ -131,6 +145,7 @@ struct LoopClosureStats {
   std::int64_t two_way_checks = 0;   // matched back against the new keyframe's submap
   std::int64_t refused_two_way = 0;  // refused: the match back landed elsewhere
   std::int64_t found = 0;            // passed every check: returned as loop edges
+  std::int64_t corridor = 0;         // of those, along a corridor: across it and turn only
   std::int64_t submaps_built = 0;    // candidates' submaps (not the match back's)
 };
 
@@ -139,6 +154,10 @@ struct LoopClosure {
   PoseGraphEdge edge;
   double score = 0.0;
   double inlier_fraction = 0.0;
+  // A corridor closure (see ridge_score): the corridor's direction in the frame of the
+  // edge's `from` keyframe; the edge leaves the place along it to the graph.
+  bool corridor = false;
+  Eigen::Vector2d along = Eigen::Vector2d::UnitX();
 };
 
 class LoopCloser {
@@ -182,6 +201,13 @@ class LoopCloser {
   // correlation grid in place for its search.
   void FillSubmap(const std::vector<Keyframe>& keyframes, const std::vector<Pose2>& poses,
                   Submap* submap);
+  // Mean correlation score of points_ at `pose` in the submap's frame.
+  double ScoreAt(const Submap& submap, const Pose2& pose) const;
+  // The ridge test (ridge_score) of the best pose `best` within reach_m: false when the
+  // match is ambiguous; otherwise *corridor says whether it is so along one direction only,
+  // *along that direction.
+  bool PassesRidgeTest(const Submap& submap, const Pose2& best, double reach_m, bool* corridor,
+                       Eigen::Vector2d* along) const;
   // Matches `keyframe`'s scan against `submap` from T_center_keyframe; counts into `stats`.
   // `path_m` (the path between the two keyframes; < 0 for the match back: no such
   // conditions) bounds the search window by the drift options and asks for min_overlap.

@@ -32,6 +32,8 @@ Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odome
   // The calibration models wheel encoders, not an integrated IMU.
   lo_options.calibration.enabled =
       lo_options.calibration.enabled && motion == MotionSource::kOdometry;
+  lo_options.odometry_along_corridors =
+      lo_options.odometry_along_corridors && motion == MotionSource::kOdometry;
   LaserOdometry odometry(lo_options);
   ImuIntegrator imu;
   int updates_seen = 0;

@@ -160,8 +160,17 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     }
   }
   if (usable && !gated) {
+    Eigen::Matrix3d match_information = last_match_.information;
+    if (from_odometry && options_.odometry_along_corridors && last_match_.corridor) {
+      // Project the corridor's axis out of the match's information.
+      const Eigen::Vector2d along(std::cos(last_match_.corridor_direction_rad),
+                                  std::sin(last_match_.corridor_direction_rad));
+      Eigen::Matrix3d projection = Eigen::Matrix3d::Identity();
+      projection.topLeftCorner<2, 2>() -= along * along.transpose();
+      match_information = projection * match_information * projection;
+    }
     const Pose2 motion =
-        FuseMotions(last_match_.T_ref_cur, last_match_.information, guess, guess_information);
+        FuseMotions(last_match_.T_ref_cur, match_information, guess, guess_information);
     pose = reference_pose_ * motion;
     const double overlap =
         current_.valid_count > 0 ? double(last_match_.associated) / current_.valid_count : 0.0;

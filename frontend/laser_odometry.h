@@ -34,6 +34,13 @@ struct LaserOdometryOptions {
   double odometry_sigma_rad = 0.02;
   double odometry_sigma_rad_per_metre = 0.1;
   double odometry_sigma_rad_per_rad = 0.1;
+  // Along a corridor's axis (PsmResult::corridor) a match seeded by wheel odometry keeps
+  // none of its information, so the odometry decides there: PSM's few constraints along a
+  // corridor (a door at the edge of the range) claim millimetres and are off by
+  // decimetres, and which match becomes the next reference favours those that overshoot.
+  // On the simulated corridor loop the track ran 10 % fast over 4 m of one corridor. The
+  // constant-velocity guess and an integrated IMU measure nothing there: only wheels.
+  bool odometry_along_corridors = true;
   // Matches further than this squared Mahalanobis distance from the guess are aliases
   // and rejected. Generous (20 sigma along one axis): real odometry errors are far from
   // Gaussian, and a tighter gate on the radish logs rejects good matches (fr079: 68

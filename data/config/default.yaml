@@ -63,6 +63,8 @@ laser_odometry:
   odometry_sigma_rad_per_metre: 0.1
   # ... growth of the heading sigma per radian turned.
   odometry_sigma_rad_per_rad: 0.1
+  # Along a corridor's axis the wheel odometry decides: the match's information there is dropped.
+  odometry_along_corridors: true
   # Matches further than this squared Mahalanobis distance from the guess are rejected.
   gate_chi2: 400.0
   # Odometry this far from the constant-velocity extrapolation (metres) is suspect ...
@@ -303,6 +305,8 @@ backend:
   feedback_map_radius_m: 40.0
   # ... the newest per cell of this size and heading quadrant (metres; 0: all of them).
   feedback_map_cell_m: 1.0
+  # The run's last scan becomes a keyframe and is searched for loops (ends at the start).
+  final_keyframe: true
   # At the end, refine each placed scan against the scans just before and after it ...
   scan_alignment: true
   # ... this many on each side.
@@ -367,6 +371,12 @@ backend:
     drift_prior_score: 0.1
     # Candidates whose submap holds less than this share of the scan at the estimate: skipped.
     min_overlap: 0.3
+    # Poses within this of the best score (0: off) at least ridge_min_m from it ...
+    ridge_score: 0.03
+    # ... make a match ambiguous (refused), but for one direction: a corridor closure ...
+    ridge_min_m: 0.3
+    # ... (the test's step, metres).
+    ridge_step_m: 0.1
     # Branch-and-bound search while the search radius fits its window.
     narrow_search:
       # Translations searched: +- this around the estimate in x and y (metres).

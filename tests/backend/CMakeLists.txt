@@ -6,4 +6,5 @@ hslam_add_test_suite(backend_tests
   hybrid_slam_test.cpp
   scan_alignment_test.cpp
   internal/linear_initial_guess_test.cpp
+  internal/match_ridge_test.cpp
 )

@@ -56,6 +56,38 @@ TEST(HybridSlamTest, ClosesLoopsAndStaysNearTheTruth) {
   EXPECT_LT(ate, 0.15);
 }
 
+// The corridor loop's lap ends where it began, in a corridor whose walls fit the lap's end
+// wherever along them: the loop closes across the corridor and in heading (corridor
+// closures), and the lap's drift goes. On seed 5 only the last scan closes it: the
+// keyframe before it, half a metre short of the start, sees the start from behind.
+TEST(HybridSlamTest, ClosesTheCorridorLoopAtItsStart) {
+  static const SimulationResult* const sim = SimulateDrive("corridor-loop", 5);
+  const auto run = [&](bool final_keyframe, HybridSlamRun* result) {
+    HybridSlamOptions options;
+    options.final_keyframe = final_keyframe;
+    ASSERT_TRUE(RunHybridSlam(sim->log, options, result).ok());
+    ASSERT_EQ(result->trajectory.size(), sim->groundtruth.size());
+  };
+  HybridSlamRun with, without;
+  run(true, &with);
+  run(false, &without);
+  const BackEndStats& stats = with.back_end->stats();
+  const int loops = stats.loops_added - stats.loops_rejected;
+  const int loops_without =
+      without.back_end->stats().loops_added - without.back_end->stats().loops_rejected;
+  EXPECT_EQ(with.back_end->keyframes().size(), without.back_end->keyframes().size() + 1);
+  EXPECT_GE(loops, 1);
+  EXPECT_EQ(stats.search.corridor, stats.search.found);
+  EXPECT_LT(loops_without, loops);
+  const double ate =
+      evaluation::ComputeAte(with.trajectory, sim->groundtruth).position_error_m.rmse;
+  const double ate_without =
+      evaluation::ComputeAte(without.trajectory, sim->groundtruth).position_error_m.rmse;
+  std::printf("corridor loop hybrid: ATE %.4f m, %d loops (without the last scan: %.4f m, %d)\n",
+              ate, loops, ate_without, loops_without);
+  EXPECT_LT(ate, 0.10);
+}
+
 TEST(HybridSlamTest, SameSeedSameTrajectory) {
   const SimulationResult& sim = Office();
   HybridSlamRun a, b;

@@ -15,6 +15,20 @@ namespace {
 
 constexpr double kDegree = M_PI / 180.0;
 
+// How far `closure` is from the true relative pose `expected` (in the candidate's frame),
+// along what it claims: a corridor closure says nothing along its corridor.
+Pose2 ClosureError(const LoopClosure& closure, const Pose2& expected) {
+  Eigen::Vector2d d = closure.edge.T_from_to.translation() - expected.translation();
+  if (closure.corridor) d -= closure.along * closure.along.dot(d);
+  return Pose2(d.x(), d.y(), WrapAngle(closure.edge.T_from_to.yaw - expected.yaw));
+}
+
+// The standard deviation of `closure`'s edge along direction u of the candidate's frame.
+double SigmaAlong(const LoopClosure& closure, const Eigen::Vector2d& u) {
+  const Eigen::Matrix3d covariance = closure.edge.information.inverse();
+  return std::sqrt(u.dot(covariance.topLeftCorner<2, 2>() * u));
+}
+
 TEST(LoopCloserTest, MeasuresTheTrueRelativePoseThroughMetresOfDrift) {
   std::vector<Keyframe> all;
   std::vector<Pose2> truth;
@@ -42,8 +56,11 @@ TEST(LoopCloserTest, MeasuresTheTrueRelativePoseThroughMetresOfDrift) {
       EXPECT_EQ(closure.edge.to, static_cast<int>(k));
       EXPECT_EQ(closure.edge.kind, PoseGraphEdge::kLoop);
       const Pose2 expected = truth[closure.edge.from].Inverse() * truth[k];
-      const Pose2 error = expected.Inverse() * closure.edge.T_from_to;
+      const Pose2 error = ClosureError(closure, expected);
       const bool right = error.Norm() < 0.05 && std::abs(error.yaw) < 0.5 * kDegree;
+      if (closure.corridor) {
+        EXPECT_GT(SigmaAlong(closure, closure.along), 0.5);
+      }
       correct += right ? 1 : 0;
       if (!right && error.Norm() <= 0.5) {
         ++near_misses;
@@ -91,8 +108,7 @@ TEST(LoopCloserTest, ConsecutiveKeyframesShareSubmaps) {
       const std::vector<Pose2> poses(truth.begin(), truth.begin() + k + 1);
       for (const LoopClosure& closure : closer.Find(keyframes, poses, k, 0.0)) {
         EXPECT_EQ(closure.edge.from % stride, 0) << closure.edge.from;
-        const Pose2 error =
-            (truth[closure.edge.from].Inverse() * truth[k]).Inverse() * closure.edge.T_from_to;
+        const Pose2 error = ClosureError(closure, truth[closure.edge.from].Inverse() * truth[k]);
         outcome.right += error.Norm() < 0.05 && std::abs(error.yaw) < 0.5 * kDegree ? 1 : 0;
       }
     }
@@ -135,6 +151,7 @@ TEST(LoopCloserTest, MatchingBackRefusesCorridorLookAlikes) {
       options.drift_m = options.drift_rad = 100.0;
       options.drift_prior_score = 0.0;
       options.min_overlap = 0.0;
+      options.ridge_score = 0.0;
     }
     LoopCloser closer(options);
     Outcome outcome;
@@ -175,6 +192,50 @@ TEST(LoopCloserTest, MatchingBackRefusesCorridorLookAlikes) {
   // others from the look-alikes metres away.
   EXPECT_LT(4 * defaults.wrong, checked.wrong);
   EXPECT_GT(defaults.stats.little_overlap, 10);
+}
+
+// The lap's end of the corridor loop, 0.6 m ahead, 0.3 m aside and 2 degrees off: its scan
+// fits the first keyframes' submap wherever along the corridor (within 0.05 of the best
+// score over metres), and the submap's coverage, which ends at the first keyframe, pulls
+// the best pose forward. The ridge test makes it a corridor closure: right across the
+// corridor and in heading, the estimate's along it, with a wide variance there.
+TEST(LoopCloserTest, ALapEndingInACorridorClosesAcrossIt) {
+  std::vector<Keyframe> all;
+  std::vector<Pose2> truth;
+  DriveKeyframes(CorridorLoopDrive(), &all, &truth);
+  const int k = static_cast<int>(all.size()) - 1;
+  ASSERT_LT((truth[k].translation() - truth[0].translation()).norm(), 1.0);
+  std::vector<Pose2> estimate = truth;
+  estimate[k] = truth[k] * Pose2(0.6, 0.3, 2.0 * kDegree);
+  const auto find = [&](const LoopClosureOptions& options, LoopClosureStats* stats) {
+    LoopCloser closer(options);
+    const std::vector<LoopClosure> found = closer.Find(all, estimate, k, 180.0, true);
+    *stats = closer.stats();
+    return found;
+  };
+  LoopClosureStats stats;
+  int right = 0;
+  for (const LoopClosure& closure : find(LoopClosureOptions{}, &stats)) {
+    const Pose2 expected = truth[closure.edge.from].Inverse() * truth[k];
+    const Pose2 error = ClosureError(closure, expected);
+    EXPECT_TRUE(closure.corridor);
+    // The corridor runs along x.
+    EXPECT_GT(std::abs(closure.along.x()), 0.9);
+    EXPECT_LT(error.Norm(), 0.05);
+    EXPECT_LT(std::abs(error.yaw), 0.5 * kDegree);
+    EXPECT_GT(SigmaAlong(closure, closure.along), 1.0);
+    right += error.Norm() < 0.05 && closure.edge.from <= 6 ? 1 : 0;
+  }
+  EXPECT_GE(right, 1);
+  EXPECT_EQ(stats.corridor, stats.found);
+  // Without the ridge test no closure with the start is right.
+  LoopClosureOptions no_ridge;
+  no_ridge.ridge_score = 0.0;
+  for (const LoopClosure& closure : find(no_ridge, &stats)) {
+    const Pose2 expected = truth[closure.edge.from].Inverse() * truth[k];
+    EXPECT_FALSE(closure.corridor);
+    EXPECT_GT(ClosureError(closure, expected).Norm(), 0.05);
+  }
 }
 
 TEST(LoopCloserTest, FindsNothingWithoutAnOldKeyframeNearby) {

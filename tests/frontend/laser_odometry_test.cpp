@@ -99,6 +99,39 @@ TEST(LaserOdometryTest, CalibratedOdometryCarriesAFeaturelessCorridor) {
   EXPECT_NEAR(calibrated_stats.odometry_scale, 1.0 / 1.05, 0.01);
 }
 
+// corridor-loop's south corridor, x = 15..60 m: doors and pilasters, but seldom one within
+// the laser's range ahead. PSM's few constraints along it claim millimetres and are off by
+// decimetres; with the wheel odometry deciding along the corridor the track keeps its length.
+TEST(LaserOdometryTest, OdometryDecidesAlongACorridor) {
+  BuiltinWorld world;
+  ASSERT_TRUE(MakeBuiltinWorld("corridor-loop", &world).ok());
+  SimulationResult run;
+  ASSERT_TRUE(Simulate(world, SimulatorOptions{}, &run).ok());
+  const Trajectory wheel = OdometryAtScans(run.log);
+  // The scans at 10 s and 100 s: 45 m straight east.
+  const std::size_t first = 100, last = 1000;
+  ASSERT_LT(last, run.groundtruth.size());
+  ASSERT_NEAR(run.groundtruth[first].pose.x, 14.75, 0.1);
+  ASSERT_NEAR(run.groundtruth[last].pose.x, 59.75, 0.1);
+  const Pose2 truth = run.groundtruth[first].pose.Inverse() * run.groundtruth[last].pose;
+  const auto along_error = [&](bool odometry_along_corridors) {
+    LaserOdometryOptions options;
+    options.odometry_along_corridors = odometry_along_corridors;
+    LaserOdometry odometry(options);
+    Trajectory trajectory;
+    for (size_t i = 0; i <= last; ++i)
+      trajectory.push_back(
+          {run.log.scans[i].time_s, odometry.Process(run.log.scans[i], wheel[i].pose)});
+    EXPECT_GT(odometry.stats().corridor_scans, 300);
+    return (trajectory[first].pose.Inverse() * trajectory[last].pose).x - truth.x;
+  };
+  const double with = along_error(true);
+  const double without = along_error(false);
+  std::printf("along-corridor error over 45 m: %.3f m (PSM deciding: %.3f m)\n", with, without);
+  EXPECT_LT(std::abs(with), 0.15);
+  EXPECT_GT(std::abs(without), 0.3);
+}
+
 TEST(LaserOdometryTest, SameInputGivesTheSameTrajectory) {
   const SimulationResult run = SimulateOffice(3);
   LaserOdometryStats stats;
