@@ -25,6 +25,18 @@ SimulationResult SimulateOffice(std::uint64_t seed) {
   return run;
 }
 
+// One lap of corridor-loop with the default wheel error, simulated once per process.
+const SimulationResult& CorridorLoop() {
+  static const SimulationResult* const run = [] {
+    auto* result = new SimulationResult;
+    BuiltinWorld world;
+    EXPECT_TRUE(MakeBuiltinWorld("corridor-loop", &world).ok());
+    EXPECT_TRUE(Simulate(world, SimulatorOptions{}, result).ok());
+    return result;
+  }();
+  return *run;
+}
+
 Trajectory RunLaserOdometry(const SimulationResult& run, bool use_odometry,
                             LaserOdometryStats* stats) {
   LaserOdometryOptions options;
@@ -73,10 +85,7 @@ TEST(LaserOdometryTest, TracksWithoutOdometry) {
 // motion is the odometry's, and the +10 % left wheel makes it 5 % long. Calibrated
 // against the matches of the three corridors before it, the odometry carries it right.
 TEST(LaserOdometryTest, CalibratedOdometryCarriesAFeaturelessCorridor) {
-  BuiltinWorld world;
-  ASSERT_TRUE(MakeBuiltinWorld("corridor-loop", &world).ok());
-  SimulationResult run;
-  ASSERT_TRUE(Simulate(world, SimulatorOptions{}, &run).ok());
+  const SimulationResult& run = CorridorLoop();
   const Trajectory wheel = OdometryAtScans(run.log);
   const auto track = [&](bool calibrate, LaserOdometryStats* stats) {
     LaserOdometryOptions options;
@@ -103,10 +112,7 @@ TEST(LaserOdometryTest, CalibratedOdometryCarriesAFeaturelessCorridor) {
 // the laser's range ahead. PSM's few constraints along it claim millimetres and are off by
 // decimetres; with the wheel odometry deciding along the corridor the track keeps its length.
 TEST(LaserOdometryTest, OdometryDecidesAlongACorridor) {
-  BuiltinWorld world;
-  ASSERT_TRUE(MakeBuiltinWorld("corridor-loop", &world).ok());
-  SimulationResult run;
-  ASSERT_TRUE(Simulate(world, SimulatorOptions{}, &run).ok());
+  const SimulationResult& run = CorridorLoop();
   const Trajectory wheel = OdometryAtScans(run.log);
   // The scans at 10 s and 100 s: 45 m straight east.
   const std::size_t first = 100, last = 1000;
