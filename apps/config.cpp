@@ -193,6 +193,10 @@ void Schema::AddPsm(frontend::PsmOptions* o) {
           "Median filter window on the ranges (odd; 1 disables): removes mixed pixels (§3.1).");
   Number("segment_break_m", &o->segment_break_m,
          "A segment breaks where range jump and extrapolation error exceed this (metres).");
+  Number("dense_increment_rad", &o->dense_increment_rad,
+         "Lasers finer than this (radians) fit each normal over normal_span_m ...");
+  Number("normal_span_m", &o->normal_span_m,
+         "... of the point's segment (metres); coarser ones use the two neighbours.");
   Number("search_window_rad", &o->search_window_rad,
          "Orientation search of the first orientation step: +- this (radians).");
   Number("fine_search_window_rad", &o->fine_search_window_rad,

@@ -11,6 +11,8 @@ namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr int kMaxMedianWindow = 15;
+// Points on each side of a dense laser's point that its normal is fitted to, at most.
+constexpr int kMaxNormalReach = 10;
 
 }  // namespace
 
@@ -92,16 +94,50 @@ void PreparePolarScan(const LaserScan& scan, const PsmOptions& options, PolarSca
   }
   out->normal_x.assign(n, kNaN);
   out->normal_y.assign(n, kNaN);
+  const double increment = std::abs(scan.angle_increment_rad);
+  const bool dense = increment > 0.0 && increment < options.dense_increment_rad;
   for (int i = 1; i + 1 < n; ++i) {
-    if (out->segment[i] == 0 || out->segment[i - 1] != out->segment[i] ||
-        out->segment[i + 1] != out->segment[i])
+    const int id = out->segment[i];
+    if (id == 0 || out->segment[i - 1] != id || out->segment[i + 1] != id) continue;
+    if (!dense) {
+      const float tx = out->x_m[i + 1] - out->x_m[i - 1];
+      const float ty = out->y_m[i + 1] - out->y_m[i - 1];
+      const float length = std::hypot(tx, ty);
+      if (length < 1e-6f) continue;
+      out->normal_x[i] = -ty / length;
+      out->normal_y[i] = tx / length;
       continue;
-    const float tx = out->x_m[i + 1] - out->x_m[i - 1];
-    const float ty = out->y_m[i + 1] - out->y_m[i - 1];
-    const float length = std::hypot(tx, ty);
-    if (length < 1e-6f) continue;
-    out->normal_x[i] = -ty / length;
-    out->normal_y[i] = tx / length;
+    }
+    // The total-least-squares line through the segment's points within the span.
+    const double spacing = out->range_m[i] * increment;
+    const int reach = std::clamp(static_cast<int>(std::ceil(0.5 * options.normal_span_m / spacing)),
+                                 1, kMaxNormalReach);
+    double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0, syy = 0.0;
+    int count = 0;
+    for (int k = std::max(0, i - reach); k <= std::min(n - 1, i + reach); ++k) {
+      if (out->segment[k] != id) continue;
+      const double x = out->x_m[k], y = out->y_m[k];
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+      syy += y * y;
+      ++count;
+    }
+    const double cxx = sxx - sx * sx / count, cxy = sxy - sx * sy / count,
+                 cyy = syy - sy * sy / count;
+    // The normal: the scatter's minor axis, the eigenvector of its smaller eigenvalue,
+    // from whichever of the two equivalent forms is the better conditioned.
+    const double minor =
+        0.5 * (cxx + cyy) - std::sqrt(0.25 * (cxx - cyy) * (cxx - cyy) + cxy * cxy);
+    const double ax = cxy, ay = minor - cxx;  // (C - minor I) (ax, ay) = 0
+    const double bx = minor - cyy, by = cxy;
+    const bool use_a = ax * ax + ay * ay >= bx * bx + by * by;
+    const double nx = use_a ? ax : bx, ny = use_a ? ay : by;
+    const double length = std::hypot(nx, ny);
+    if (!(length > 1e-12)) continue;
+    out->normal_x[i] = static_cast<float>(nx / length);
+    out->normal_y[i] = static_cast<float>(ny / length);
   }
 }
 

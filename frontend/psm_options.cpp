@@ -12,6 +12,10 @@ bool PsmOptions::IsValid(std::string* why) const {
   if (median_window < 1 || median_window % 2 == 0 || median_window > 15)
     return fail("psm: median_window must be odd, 1..15");
   if (!(segment_break_m > 0.0)) return fail("psm: segment_break_m must be positive");
+  if (!(dense_increment_rad >= 0.0 && dense_increment_rad <= 0.1))
+    return fail("psm: dense_increment_rad must be in [0, 0.1]");
+  if (!(normal_span_m > 0.0 && normal_span_m <= 1.0))
+    return fail("psm: normal_span_m must be in (0, 1]");
   if (!(search_window_rad > 0.0) || search_window_rad > 3.2 || !(fine_search_window_rad > 0.0))
     return fail("psm: search windows must be in (0, pi]");
   if (!(max_error_m > 0.0) || !(final_max_error_m > 0.0))

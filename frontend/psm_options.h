@@ -18,6 +18,15 @@ struct PsmOptions {
   // Segmentation: a point starts a new segment when both its range jump from the
   // previous point and its linear-extrapolation error exceed this (metres, §3.1).
   double segment_break_m = 0.2;
+  // Lasers finer than dense_increment_rad get each point's surface normal (which the
+  // point-to-line refinement, the information and the corridor test lean on) from the line
+  // fitted to its segment's points within about normal_span_m around it (at most 10 on
+  // each side): from the two neighbours alone their normals are noise (a URG-04LX's beams
+  // lie 7 mm apart at 1.1 m, its ranges 1 cm noisy), and their corridors never showed as
+  // such. Coarser lasers keep the two neighbours, which the rest of these defaults were
+  // tuned with (fitted over 10 cm, the LMS200's corridor loop went from 0.05 to 0.11 m).
+  double dense_increment_rad = 0.4 * 3.14159265358979 / 180.0;
+  double normal_span_m = 0.1;
   // Orientation search of the first orientation step: +- this (radians). Later steps
   // search +- fine_search_window_rad around the current estimate.
   double search_window_rad = 20.0 * 3.14159265358979 / 180.0;

@@ -12,6 +12,10 @@ psm:
   median_window: 5
   # A segment breaks where range jump and extrapolation error exceed this (metres).
   segment_break_m: 0.2
+  # Lasers finer than this (radians) fit each normal over normal_span_m ...
+  dense_increment_rad: 0.006981317007977312
+  # ... of the point's segment (metres); coarser ones use the two neighbours.
+  normal_span_m: 0.1
   # Orientation search of the first orientation step: +- this (radians).
   search_window_rad: 0.34906585039886556
   # Orientation search of the later steps, around the current estimate (radians).

@@ -126,8 +126,9 @@ INSTANTIATE_TEST_SUITE_P(Lasers, PsmPresetTest,
                                            LaserPreset::kHokuyoUtm30lx),
                          [](const auto& info) { return LaserPresetName(info.param); });
 
-PsmResult MatchAt(const BuiltinWorld& world, const Pose2& pose, const Pose2& motion) {
-  const LaserOptions laser = MakeLaserOptions(LaserPreset::kSickLms200);
+PsmResult MatchAt(const BuiltinWorld& world, const Pose2& pose, const Pose2& motion,
+                  LaserPreset preset = LaserPreset::kSickLms200) {
+  const LaserOptions laser = MakeLaserOptions(preset);
   std::mt19937_64 rng(3);
   LaserScan a, b;
   SimulateLaserScan(world.world, laser, pose, rng, &a);
@@ -139,11 +140,16 @@ PsmResult MatchAt(const BuiltinWorld& world, const Pose2& pose, const Pose2& mot
   return matcher.Match(ra, rb, motion);
 }
 
-TEST(PsmCorridorTest, FlagsTheFeaturelessCorridorAndNotARoom) {
+class PsmCorridorTest : public ::testing::TestWithParam<LaserPreset> {};
+
+// With every preset: the dense lasers' normals are fitted over 10 cm (with the two
+// neighbours' normals alone the URG-04LX and UTM-30LX never flagged a corridor).
+TEST_P(PsmCorridorTest, FlagsTheFeaturelessCorridorAndNotARoom) {
   const BuiltinWorld loop = World("corridor-loop");
   // The north corridor of corridor-loop runs along x (y in [33, 35]), featureless over
   // x in [11, 55]; the robot drives it westwards.
-  const PsmResult corridor = MatchAt(loop, Pose2(33.0, 34.0, M_PI), Pose2(0.1, 0.0, 0.0));
+  const PsmResult corridor =
+      MatchAt(loop, Pose2(33.0, 34.0, M_PI), Pose2(0.1, 0.0, 0.0), GetParam());
   ASSERT_TRUE(corridor.ok()) << ToString(corridor.status);
   EXPECT_TRUE(corridor.corridor);
   // Along-corridor axis in the robot frame: the robot faces along it, so about 0 rad.
@@ -152,11 +158,16 @@ TEST(PsmCorridorTest, FlagsTheFeaturelessCorridorAndNotARoom) {
   EXPECT_LT(corridor.information(0, 0), 0.05 * corridor.information(1, 1));
 
   const BuiltinWorld office = World("office");
-  const PsmResult room = MatchAt(office, Pose2(5.0, 5.0, 0.3), Pose2(0.1, 0.0, 0.02));
+  const PsmResult room = MatchAt(office, Pose2(5.0, 5.0, 0.3), Pose2(0.1, 0.0, 0.02), GetParam());
   ASSERT_TRUE(room.ok()) << ToString(room.status);
   EXPECT_FALSE(room.corridor);
   EXPECT_GT(room.information(0, 0), 0.1 * room.information(1, 1));
 }
+
+INSTANTIATE_TEST_SUITE_P(Lasers, PsmCorridorTest,
+                         ::testing::Values(LaserPreset::kSickLms200, LaserPreset::kHokuyoUrg04lx,
+                                           LaserPreset::kHokuyoUtm30lx),
+                         [](const auto& info) { return LaserPresetName(info.param); });
 
 LaserScan FlatScan(int beams, float range) {
   LaserScan scan;
