@@ -17,6 +17,8 @@ import math
 import statistics
 import sys
 
+from relation_offsets import load_tum
+
 
 def compose(a, b):
     c, s = math.cos(a[2]), math.sin(a[2])
@@ -33,18 +35,6 @@ def load_relations(path):
             key = (round(float(v[0]), 3), round(float(v[1]), 3))
             relations[key] = (float(v[2]), float(v[3]), float(v[7]))
     return relations
-
-
-def load_tum(path):
-    times, poses = [], []
-    with open(path) as f:
-        for line in f:
-            if line.startswith('#') or not line.strip():
-                continue
-            v = line.split()
-            times.append(float(v[0]))
-            poses.append((float(v[1]), float(v[2]), 2.0 * math.atan2(float(v[6]), float(v[7]))))
-    return times, poses
 
 
 def relative(times, poses, t1, t2):
