@@ -323,6 +323,8 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
       static_cast<int>(std::ceil(angular_window_rad_ / angular_step_rad_ - 1e-9));
   num_angles_ = 2 * half_angles + 1;
   result->angular_step_rad = angular_step_rad_;
+  result->linear_window_m = linear_window_m_;
+  result->angular_window_rad = angular_window_rad_;
   const double sum_per_score = double{CorrelationGrid::kMaxValue} * num_points_;
   penalty_per_cell_ =
       window ? std::max(0.0, window->score_per_m) * resolution * sum_per_score : 0.0;

@@ -135,6 +135,9 @@ struct CorrelativeMatchResult {
   int points = 0;
   // The lattice: translations step by the grid's resolution, rotations by this.
   double angular_step_rad = 0.0;
+  // The window searched: the options' clamped to the call's (metres in x and y, radians).
+  double linear_window_m = 0.0;
+  double angular_window_rad = 0.0;
   // Search-tree nodes (and leaves) scored, for statistics.
   std::int64_t nodes_scored = 0;
   // The pose lies within one lattice step of the edge of the window searched (when

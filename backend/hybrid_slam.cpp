@@ -123,7 +123,7 @@ class Pipeline {
       const bool first = back_end.keyframes().empty();
       if (first || motion.Norm() >= options_.back_end.keyframe_distance_m ||
           std::abs(motion.yaw) >= options_.back_end.keyframe_angle_rad) {
-        const Pose2 measured = use_track ? keyframe_track_.Inverse() * input.track : motion;
+        const Pose2 measured = MotionSinceKeyframe(input.track, pose);
         BackEnd::Update update;
         if (Status s = back_end.AddKeyframe(scan, scan_number, first ? pose : measured, &update);
             !s.ok())
@@ -154,11 +154,8 @@ class Pipeline {
     if (!options_.final_keyframe || last_scan_ == nullptr || back_end.keyframes().empty() ||
         back_end.keyframes().back().scan_index == last_scan_number_)
       return Status::Ok();
-    const bool use_track =
-        options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack;
-    const Pose2 pose = update_pose_ * (update_track_.Inverse() * last_track_);
     const Pose2 measured =
-        use_track ? keyframe_track_.Inverse() * last_track_ : keyframe_pose_.Inverse() * pose;
+        MotionSinceKeyframe(last_track_, update_pose_ * (update_track_.Inverse() * last_track_));
     if (measured.Norm() < kFinalKeyframeMinMotion &&
         std::abs(measured.yaw) < kFinalKeyframeMinMotion)
       return Status::Ok();
@@ -168,6 +165,14 @@ class Pipeline {
     keyframe_of_scan_.back() = static_cast<int>(back_end.keyframes().size()) - 1;
     relative_.back() = Pose2();
     return Status::Ok();
+  }
+
+  // The sequential edge's measurement from the last keyframe to a scan at front-end pose
+  // `pose` and track pose `track`: the track's motion, or the filter's.
+  Pose2 MotionSinceKeyframe(const Pose2& track, const Pose2& pose) const {
+    return options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack
+               ? keyframe_track_.Inverse() * track
+               : keyframe_pose_.Inverse() * pose;
   }
 
   Trajectory Place() const {

@@ -8,8 +8,6 @@
 #include <cstdlib>
 #include <optional>
 
-#include "backend/internal/match_ridge.h"
-
 namespace hslam::backend {
 namespace {
 
@@ -187,10 +185,9 @@ double LoopCloser::ScoreAt(const Submap& submap, const Pose2& pose) const {
   return static_cast<double>(sum) / (CorrelationGrid::kMaxValue * points_.size());
 }
 
-bool LoopCloser::PassesRidgeTest(const Submap& submap, const Pose2& best, double reach_m,
-                                 bool* corridor, Eigen::Vector2d* along) const {
-  *corridor = false;
-  if (options_.ridge_score <= 0.0) return true;
+internal::Ridge LoopCloser::RidgeAround(const Submap& submap, const Pose2& best,
+                                        double reach_m) const {
+  if (options_.ridge_score <= 0.0) return internal::Ridge{};
   // How far from the best pose, along each of the directions over a half turn
   // (either way), the poses keep scoring within ridge_score of it without a break.
   const double threshold = ScoreAt(submap, best) - options_.ridge_score;
@@ -207,11 +204,7 @@ bool LoopCloser::PassesRidgeTest(const Submap& submap, const Pose2& best, double
       }
     }
   }
-  const internal::Ridge ridge = internal::ClassifyRidge(reach, options_.ridge_min_m);
-  if (ridge.shape == internal::Ridge::Shape::kAmbiguous) return false;
-  *corridor = ridge.shape == internal::Ridge::Shape::kCorridor;
-  *along = Eigen::Vector2d(std::cos(ridge.direction_rad), std::sin(ridge.direction_rad));
-  return true;
+  return internal::ClassifyRidge(reach, options_.ridge_min_m);
 }
 
 bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
@@ -241,26 +234,23 @@ bool LoopCloser::Verify(const Submap& submap, const Keyframe& keyframe,
   const CorrelativeMatchResult coarse =
       matcher.Match(*submap.correlation, points_, T_center_keyframe, window);
   if (!coarse.matched()) return false;
-  const double linear_m = std::min(matcher.options().linear_window_m,
-                                   window ? window->linear_m : matcher.options().linear_window_m);
-  bool corridor = false;
-  Eigen::Vector2d along = Eigen::Vector2d::UnitX();
-  if (!PassesRidgeTest(submap, coarse.pose, linear_m, &corridor, &along)) {
+  const double linear_m = coarse.linear_window_m;
+  const internal::Ridge ridge = RidgeAround(submap, coarse.pose, linear_m);
+  if (ridge.shape == internal::Ridge::Shape::kAmbiguous) {
     ++stats->ambiguous;
     return false;
   }
+  const bool corridor = ridge.shape == internal::Ridge::Shape::kCorridor;
+  const Eigen::Vector2d along(std::cos(ridge.direction_rad), std::sin(ridge.direction_rad));
   bool on_edge = coarse.on_window_edge;
   if (corridor) {
     // Where along the corridor the match lies says nothing: only across it and the turn
     // can lie on the window's edge.
     const Eigen::Vector2d across(-along.y(), along.x());
-    const double angular_rad =
-        std::min(matcher.options().angular_window_rad,
-                 window ? window->angular_rad : matcher.options().angular_window_rad);
     on_edge = std::abs(across.dot(coarse.pose.translation() - T_center_keyframe.translation())) >
-                  linear_m - options_.submap_resolution_m ||
+                  linear_m - submap.correlation->resolution_m() ||
               std::abs(WrapAngle(coarse.pose.yaw - T_center_keyframe.yaw)) >
-                  angular_rad - coarse.angular_step_rad;
+                  coarse.angular_window_rad - coarse.angular_step_rad;
   }
   if (window && on_edge) {
     // Most likely a better pose lies beyond the edge: the drift exceeded the window, and the

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "backend/correlative_scan_matcher.h"
+#include "backend/internal/match_ridge.h"
 #include "backend/keyframe.h"
 #include "backend/types.h"
 #include "core/pose2.h"
@@ -203,11 +204,8 @@ class LoopCloser {
                   Submap* submap);
   // Mean correlation score of points_ at `pose` in the submap's frame.
   double ScoreAt(const Submap& submap, const Pose2& pose) const;
-  // The ridge test (ridge_score) of the best pose `best` within reach_m: false when the
-  // match is ambiguous; otherwise *corridor says whether it is so along one direction only,
-  // *along that direction.
-  bool PassesRidgeTest(const Submap& submap, const Pose2& best, double reach_m, bool* corridor,
-                       Eigen::Vector2d* along) const;
+  // The plateau around the best pose `best` within reach_m (ridge_score; a peak when off).
+  internal::Ridge RidgeAround(const Submap& submap, const Pose2& best, double reach_m) const;
   // Matches `keyframe`'s scan against `submap` from T_center_keyframe; counts into `stats`.
   // `path_m` (the path between the two keyframes; < 0 for the match back: no such
   // conditions) bounds the search window by the drift options and asks for min_overlap.
