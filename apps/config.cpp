@@ -668,9 +668,19 @@ void Schema::AddLocalization(frontend::MonteCarloLocalizationOptions* o) {
          "... once that share exceeds this (small dips are noise) ...");
   Number("max_random_fraction", &o->max_random_fraction, "... capped at this.");
   Integer("lost_updates", &o->lost_updates,
-          "Lost: this many updates in a row far below l_slow restart globally (0: never) ...");
+          "Lost: this many updates in a row far below l_slow start a global search (0: never) ...");
   Number("lost_log_likelihood_drop", &o->lost_log_likelihood_drop,
          "... far meaning l_fast more than this below l_slow (per beam).");
+  Number("switch_evidence", &o->switch_evidence,
+         "The converged search takes over once it out-fits the tracked cloud by this in sum ...");
+  Integer("max_trial_updates", &o->max_trial_updates,
+          "... (per beam, over its updates), is dropped once as far behind or after this many.");
+  Integer("max_search_updates", &o->max_search_updates,
+          "A search not converged after this many updates ends (another may start).");
+  Number("jump_radius_m", &o->jump_radius_m,
+         "Tracking: a heaviest particle this far from the odometry-moved estimate (metres) ...");
+  Number("jump_max_drop", &o->jump_max_drop,
+         "... takes over only if it fits within this of l_slow (per beam); else dropped.");
   Number("collapse_sigma_xy_m", &o->collapse_sigma_xy_m,
          "When every weight collapses, particles are jittered by this (metres, 1 sigma) ...");
   Number("collapse_sigma_yaw_rad", &o->collapse_sigma_yaw_rad,

@@ -31,11 +31,12 @@ constexpr int kGlobalParticlesPerParticle = 100;
 constexpr const char* kSummary =
     "Localizes the robot of a CARMEN log in a saved map (map_server YAML + PGM/PNG) by Monte\n"
     "Carlo localization: odometry motion model, likelihood-field measurement model. The\n"
-    "motion comes from wheel odometry, or from laser odometry (Polar Scan Matching, seeded\n"
-    "by wheel odometry, or by a constant-velocity guess: no odometry needed). Either\n"
-    "tracks from --initial x,y,theta (metres, metres, radians, in the map frame) or localizes\n"
-    "globally from particles spread over the map's free cells (--global). A robot that gets\n"
-    "lost (kidnapped) is localized globally again. Writes DIR/trajectory.tum (one pose per\n"
+    "motion comes from laser odometry (Polar Scan Matching) seeded by wheel odometry (the\n"
+    "default), from wheel odometry alone, or from laser odometry alone (no odometry needed).\n"
+    "Either tracks from --initial x,y,theta (metres, metres, radians, in the map frame) or\n"
+    "localizes globally from particles spread over the map's free cells (--global). When the\n"
+    "robot looks lost a global search runs beside the track and takes over only once it fits\n"
+    "the scans clearly better (a kidnapped robot). Writes DIR/trajectory.tum (one pose per\n"
     "laser scan), DIR/report.json (timing, particles, convergence) and DIR/map.png (the\n"
     "trajectory on the map).\n"
     "Settings: the defaults (hslam config --dump), then --config FILE, then each --set\n"
@@ -156,6 +157,8 @@ std::string FormatReport(const LocalizeReport& report,
   json.Key("tempered_updates").Value(stats.tempered_updates);
   json.Key("random_particles").Value(static_cast<long long>(stats.random_particles));
   json.Key("relocalizations").Value(stats.relocalizations);
+  json.Key("search_switches").Value(stats.search_switches);
+  json.Key("discarded_jumps").Value(stats.discarded_jumps);
   json.Key("collapses").Value(stats.collapses);
   json.Key("calibration").BeginObject();
   json.Key("samples").Value(stats.calibration_samples);
@@ -190,7 +193,7 @@ int RunLocalizeCommand(int argc, char** argv) {
                    "odometry (wheel odometry), psm (laser odometry seeded by wheel odometry) or "
                    "laser (laser odometry alone; the log needs no odometry): the motion the "
                    "filter predicts with",
-                   "odometry");
+                   "psm");
   parser.AddOption("--seed", "N", "random seed (localization.seed)", "1");
   parser.AddFlag("--strict",
                  "fail on the first bad log line instead of skipping it (reader.strict)");
@@ -301,6 +304,10 @@ int RunLocalizeCommand(int argc, char** argv) {
                   localizer.converged() ? "" : "; not converged at the end of the log");
     else
       std::printf("did not converge\n");
+    const frontend::MonteCarloLocalizationStats& stats = localizer.stats();
+    if (stats.relocalizations > 0)
+      std::printf("looked lost %d times: a global search took over %d of them\n",
+                  stats.relocalizations, stats.search_switches);
     std::printf("wrote %s/{trajectory.tum, map.png, report.json}\n", out.c_str());
   }
   return 0;

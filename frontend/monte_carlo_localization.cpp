@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <opencv2/imgproc.hpp>
 
 #include "core/odometry_interpolation.h"
@@ -153,41 +152,46 @@ void MonteCarloLocalization::ResetRun() {
   scan_index_ = -1;
   first_converged_scan_ = -1;
   first_converged_time_s_ = std::numeric_limits<double>::quiet_NaN();
-  position_spread_m_ = heading_spread_rad_ = 0.0;
   calibration_ = OdometryCalibration(options_.calibration);
   calibration_sample_started_ = false;
 }
 
-void MonteCarloLocalization::ResetParticles(int count) {
-  particles_ =
-      std::make_unique<ParticleSet>(ParticleSetOptions{count, options_.resample_threshold});
-  particles_->Initialize(Pose2(), 0.0);
-  scratch_log_likelihood_.assign(count, 0.0);
-  global_phase_ = false;
+void MonteCarloLocalization::ResetCloud(int count, double resample_threshold, Cloud* cloud) {
+  cloud->particles = std::make_unique<ParticleSet>(ParticleSetOptions{count, resample_threshold});
+  cloud->particles->Initialize(Pose2(), 0.0);
+  cloud->log_likelihood.assign(count, 0.0);
+  cloud->global = cloud->converged = false;
+  cloud->position_spread_m = cloud->heading_spread_rad = 0.0;
+}
+
+void MonteCarloLocalization::ResetTracking(int count) {
+  ResetCloud(count, options_.resample_threshold, &cloud_);
+  search_ = Cloud{};
   lost_streak_ = 0;
   likelihood_averages_started_ = false;
-  converged_ = false;
 }
 
 void MonteCarloLocalization::StartTracking(const Pose2& pose) {
   ResetRun();
-  ResetParticles(options_.particles);
-  for (int i = 0; i < particles_->size(); ++i)
-    particles_->SetPose(
+  ResetTracking(options_.particles);
+  for (int i = 0; i < cloud_.particles->size(); ++i)
+    cloud_.particles->SetPose(
         i, Jitter(pose, options_.initial_sigma_xy_m, options_.initial_sigma_yaw_rad, rng_));
-  estimate_ = pose;
+  cloud_.estimate = estimate_ = pose;
 }
 
 void MonteCarloLocalization::StartGlobal() {
   ResetRun();
-  SpreadGlobally();
-  ComputeEstimate();
+  ResetTracking(options_.global_particles);
+  SpreadGlobally(&cloud_);
+  ComputeEstimate(&cloud_);
+  estimate_ = cloud_.estimate;
 }
 
-void MonteCarloLocalization::SpreadGlobally() {
-  ResetParticles(options_.global_particles);
-  for (int i = 0; i < particles_->size(); ++i) particles_->SetPose(i, RandomFreePose());
-  global_phase_ = true;
+void MonteCarloLocalization::SpreadGlobally(Cloud* cloud) {
+  ResetCloud(options_.global_particles, options_.resample_threshold, cloud);
+  for (int i = 0; i < cloud->particles->size(); ++i) cloud->particles->SetPose(i, RandomFreePose());
+  cloud->global = true;
 }
 
 Pose2 MonteCarloLocalization::RandomFreePose() {
@@ -200,7 +204,7 @@ Pose2 MonteCarloLocalization::RandomFreePose() {
 }
 
 Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_odometry) {
-  if (particles_ == nullptr) {
+  if (cloud_.particles == nullptr) {
     std::fprintf(stderr, "MonteCarloLocalization: Process before StartTracking/StartGlobal\n");
     std::abort();
   }
@@ -211,7 +215,7 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_od
     has_scan_ = true;
     update_odometry_ = estimate_odometry_ = odometry;
     ++stats_.updates;
-    if (MeasurementUpdate(scan)) ObserveCalibration(raw_odometry);
+    if (MeasurementUpdate(scan, estimate_)) ObserveCalibration(raw_odometry);
     return estimate_;
   }
   // sample_motion_model_odometry (Table 5.6) on the motion since the last update: one
@@ -221,15 +225,19 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_od
   if (motion.Norm() >= options_.update_distance_m ||
       std::abs(motion.yaw) >= options_.update_angle_rad) {
     ++stats_.updates;
-    for (int i = 0; i < particles_->size(); ++i) {
-      Pose2 pose = motion_.SampleRelative(particles_->particle(i).pose, motion, rng_);
-      if (global_phase_)
-        pose =
-            Jitter(pose, options_.global_roughening_xy_m, options_.global_roughening_yaw_rad, rng_);
-      particles_->SetPose(i, pose);
+    for (Cloud* cloud : {&cloud_, &search_}) {
+      if (cloud->particles == nullptr) continue;
+      ParticleSet& set = *cloud->particles;
+      for (int i = 0; i < set.size(); ++i) {
+        Pose2 pose = motion_.SampleRelative(set.particle(i).pose, motion, rng_);
+        if (cloud->global)
+          pose = Jitter(pose, options_.global_roughening_xy_m, options_.global_roughening_yaw_rad,
+                        rng_);
+        set.SetPose(i, pose);
+      }
     }
     update_odometry_ = odometry;
-    if (MeasurementUpdate(scan)) {
+    if (MeasurementUpdate(scan, estimate_ * Between(estimate_odometry_, odometry))) {
       estimate_odometry_ = odometry;
       ObserveCalibration(raw_odometry);
     }
@@ -238,7 +246,8 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_od
 }
 
 void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
-  if (!converged_ || global_phase_) {
+  // While a search runs the track may be wrong: it teaches the calibration nothing.
+  if (!cloud_.converged || cloud_.global || searching()) {
     calibration_sample_started_ = false;
     return;
   }
@@ -259,8 +268,45 @@ void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
   sample_estimate_ = estimate_;
 }
 
-bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan) {
-  const mapping::LikelihoodField& field = global_phase_ ? global_field_ : field_;
+double MonteCarloLocalization::Weigh(const mapping::LikelihoodField& field, const LaserScan& scan,
+                                     int scored_beams, Cloud* cloud) const {
+  const ParticleSet& set = *cloud->particles;
+  double max_term = kNegativeInfinity;
+  for (int i = 0; i < set.size(); ++i) {
+    const double ll = field.LogLikelihood(scan, set.particle(i).pose);
+    cloud->log_likelihood[i] = ll;
+    max_term = std::max(max_term, set.particle(i).log_weight + ll);
+  }
+  if (!std::isfinite(max_term)) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (int i = 0; i < set.size(); ++i) {
+    const double term = set.particle(i).log_weight + cloud->log_likelihood[i];
+    if (std::isfinite(term)) sum += std::exp(term - max_term);
+  }
+  return (max_term + std::log(sum)) / scored_beams;
+}
+
+void MonteCarloLocalization::Absorb(double min_effective_fraction, Cloud* cloud) {
+  ParticleSet& set = *cloud->particles;
+  const double scale = TemperingScale(min_effective_fraction, *cloud);
+  for (int i = 0; i < set.size(); ++i) {
+    const double ll = cloud->log_likelihood[i];
+    set.AddLogWeight(i, std::isfinite(ll) ? scale * ll : kNegativeInfinity);
+  }
+  if (set.Normalize().collapsed) {
+    // No weight was a number: nothing says where the robot is, so widen the cloud and go
+    // on with the prediction (SPEC §2.5); Normalize made the weights uniform.
+    ++stats_.collapses;
+    for (int i = 0; i < set.size(); ++i)
+      set.SetPose(i, Jitter(set.particle(i).pose, options_.collapse_sigma_xy_m,
+                            options_.collapse_sigma_yaw_rad, rng_));
+  }
+  ComputeEstimate(cloud);
+  UpdateConvergence(cloud);
+}
+
+bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan, const Pose2& predicted) {
+  const mapping::LikelihoodField& field = cloud_.global ? global_field_ : field_;
   ExtendHits(raw_scan, options_.hit_extension_cells * map_.resolution_m, &extended_scan_);
   const LaserScan& scan = extended_scan_;
   const int scored = ScoredBeams(scan, field.options());
@@ -268,25 +314,11 @@ bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan) {
     ++stats_.blank_scans;
     return false;
   }
-  ParticleSet& set = *particles_;
-  const int n = set.size();
-  double max_term = kNegativeInfinity;
-  for (int i = 0; i < n; ++i) {
-    const double ll = field.LogLikelihood(scan, set.particle(i).pose);
-    scratch_log_likelihood_[i] = ll;
-    max_term = std::max(max_term, set.particle(i).log_weight + ll);
-  }
-  // Table 8.3's w_avg as the scan's predictive log-likelihood per beam,
-  // log(sum_i w_i p(z | x_i)) / beams, and w_slow += a_slow (w_avg - w_slow), w_fast
-  // likewise: on this scale a lost robot drops by several units, a tracked one varies by a
-  // fraction of one, whatever the beam count.
-  if (std::isfinite(max_term)) {
-    double sum = 0.0;
-    for (int i = 0; i < n; ++i) {
-      const double term = set.particle(i).log_weight + scratch_log_likelihood_[i];
-      if (std::isfinite(term)) sum += std::exp(term - max_term);
-    }
-    const double log_average = (max_term + std::log(sum)) / scored;
+  // Table 8.3's w_avg as the scan's predictive log-likelihood per beam, and w_slow +=
+  // a_slow (w_avg - w_slow), w_fast likewise: on this scale a lost robot drops by several
+  // units, a tracked one varies by a fraction of one, whatever the beam count.
+  const double log_average = Weigh(field, scan, scored, &cloud_);
+  if (std::isfinite(log_average)) {
     if (!likelihood_averages_started_) {
       log_likelihood_slow_ = log_likelihood_fast_ = log_average;
       likelihood_averages_started_ = true;
@@ -294,46 +326,41 @@ bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan) {
       // A scan that looks lost does not pull the long-term average down: otherwise a
       // filter locked onto a wrong place that fits a little worse would, after a while,
       // take that fit for normal and never call itself lost.
-      if (global_phase_ || log_average > log_likelihood_slow_ - options_.lost_log_likelihood_drop)
+      if (cloud_.global || log_average > log_likelihood_slow_ - options_.lost_log_likelihood_drop)
         log_likelihood_slow_ += options_.alpha_slow * (log_average - log_likelihood_slow_);
       log_likelihood_fast_ += options_.alpha_fast * (log_average - log_likelihood_fast_);
     }
   }
   // While tracking: the share of random particles, max(0, 1 - w_fast / w_slow), and how
-  // long the robot has looked lost. A global phase draws its own particles.
+  // long the robot has looked lost.
   double random_fraction = 0.0;
-  if (!global_phase_) {
+  if (!cloud_.global) {
     const double drop = log_likelihood_slow_ - log_likelihood_fast_;
     random_fraction = std::min(1.0 - std::exp(-std::max(drop, 0.0)), options_.max_random_fraction);
     if (random_fraction < options_.min_random_fraction) random_fraction = 0.0;
     lost_streak_ = drop > options_.lost_log_likelihood_drop ? lost_streak_ + 1 : 0;
-    if (options_.lost_updates > 0 && lost_streak_ >= options_.lost_updates) {
+    if (options_.lost_updates > 0 && lost_streak_ >= options_.lost_updates && !searching()) {
       ++stats_.relocalizations;
-      SpreadGlobally();
-      return false;
+      SpreadGlobally(&search_);
+      search_evidence_ = 0.0;
+      search_updates_ = search_trial_updates_ = 0;
     }
+    DiscardUnconvincingJump(predicted, scored);
   }
 
-  const double scale = TemperingScale();
-  for (int i = 0; i < n; ++i) set.AddLogWeight(i, scale * scratch_log_likelihood_[i]);
-  if (set.Normalize().collapsed) {
-    // No weight was a number: nothing says where the robot is, so widen the cloud and go
-    // on with the prediction (SPEC §2.5); Normalize made the weights uniform.
-    ++stats_.collapses;
-    for (int i = 0; i < n; ++i)
-      set.SetPose(i, Jitter(set.particle(i).pose, options_.collapse_sigma_xy_m,
-                            options_.collapse_sigma_yaw_rad, rng_));
-  }
-  ComputeEstimate();
-  UpdateConvergence(scan.time_s);
+  Absorb(cloud_.global ? options_.global_min_effective_fraction : options_.min_effective_fraction,
+         &cloud_);
+  estimate_ = cloud_.estimate;
+  NoteConvergence(scan.time_s);
 
-  if (global_phase_ && converged_) {
+  ParticleSet& set = *cloud_.particles;
+  if (cloud_.global && cloud_.converged) {
     // Converged under the wide model: track with the narrow one, whose per-beam
     // likelihoods are on another scale, so the slow and fast averages restart.
-    global_phase_ = false;
+    cloud_.global = false;
     likelihood_averages_started_ = false;
-    if (n > options_.particles) {
-      ShrinkToTrackingSize();
+    if (set.size() > options_.particles) {
+      ShrinkToTrackingSize(&cloud_);
       return true;
     }
   }
@@ -344,47 +371,142 @@ bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan) {
   } else if (set.ResampleIfNeeded(rng_)) {
     ++stats_.resamplings;
   }
+  // A search only starts while tracking (the tracked cloud is never global then).
+  if (searching()) UpdateSearch(scan, log_average);
   return true;
 }
 
-double MonteCarloLocalization::EffectiveSampleSize(double scale) const {
+void MonteCarloLocalization::NoteConvergence(double time_s) {
+  if (cloud_.converged && first_converged_scan_ < 0) {
+    first_converged_scan_ = scan_index_;
+    first_converged_time_s_ = time_s;
+  }
+}
+
+void MonteCarloLocalization::UpdateSearch(const LaserScan& scan, double tracked_fit) {
+  const mapping::LikelihoodField& field = search_.global ? global_field_ : field_;
+  const int scored = ScoredBeams(scan, field.options());
+  if (scored < options_.min_scored_beams) return;
+  const double fit = Weigh(field, scan, scored, &search_);
+  Absorb(search_.global ? options_.global_min_effective_fraction : options_.min_effective_fraction,
+         &search_);
+  ++search_updates_;
+  if (search_.global) {
+    if (search_.converged) {
+      // Converged: from now on weighed by the tracking model, like the tracked cloud.
+      search_.global = false;
+      ShrinkToTrackingSize(&search_);
+    } else if (search_updates_ >= options_.max_search_updates) {
+      EndSearch();  // nothing found: a new search may start from where the track is then
+    } else if (search_.particles->ResampleIfNeeded(rng_)) {
+      ++stats_.resamplings;
+    }
+    return;
+  }
+  if (search_.particles->ResampleIfNeeded(rng_)) ++stats_.resamplings;
+  const Pose2 offset = Between(cloud_.estimate, search_.estimate);
+  // Weigh gives NaN only when every weight of a cloud is zero: nothing to compare then.
+  if ((offset.Norm() <= options_.estimate_radius_m &&
+       std::abs(offset.yaw) <= 0.5 * options_.converged_heading_rad) ||
+      !std::isfinite(fit) || !std::isfinite(tracked_fit)) {
+    EndSearch();  // found where the tracked cloud is, or nothing to compare
+    return;
+  }
+  search_evidence_ += fit - tracked_fit;
+  ++search_trial_updates_;
+  if (search_evidence_ >= options_.switch_evidence &&
+      fit >= log_likelihood_slow_ - options_.jump_max_drop) {
+    ++stats_.search_switches;
+    std::swap(cloud_, search_);
+    estimate_ = cloud_.estimate;
+    NoteConvergence(scan.time_s);
+    // A new place, a new fit: the averages restart, and no calibration sample spans the jump.
+    likelihood_averages_started_ = false;
+    calibration_sample_started_ = false;
+    EndSearch();
+  } else if (search_evidence_ <= -options_.switch_evidence ||
+             search_trial_updates_ >= options_.max_trial_updates) {
+    EndSearch();
+  }
+}
+
+void MonteCarloLocalization::EndSearch() {
+  search_ = Cloud{};
+  lost_streak_ = 0;
+}
+
+void MonteCarloLocalization::DiscardUnconvincingJump(const Pose2& predicted, int scored_beams) {
+  const ParticleSet& set = *cloud_.particles;
+  const int n = set.size();
+  int best = -1;
+  double best_term = kNegativeInfinity;
+  for (int i = 0; i < n; ++i) {
+    const double term = set.particle(i).log_weight + cloud_.log_likelihood[i];
+    if (term > best_term) {
+      best_term = term;
+      best = i;
+    }
+  }
+  if (best < 0) return;
+  const double radius2 = options_.jump_radius_m * options_.jump_radius_m;
+  const auto far = [&](const Pose2& pose) {
+    const double dx = pose.x - predicted.x, dy = pose.y - predicted.y;
+    return dx * dx + dy * dy > radius2;
+  };
+  if (!far(set.particle(best).pose) ||
+      cloud_.log_likelihood[best] / scored_beams >= log_likelihood_slow_ - options_.jump_max_drop)
+    return;
+  // Only while something near remains (a cloud spread wide by a blind stretch may have
+  // every particle that far).
+  bool near_remains = false;
+  for (int i = 0; i < n && !near_remains; ++i)
+    near_remains = !far(set.particle(i).pose) && std::isfinite(set.particle(i).log_weight);
+  if (!near_remains) return;
+  ++stats_.discarded_jumps;
+  for (int i = 0; i < n; ++i)
+    if (far(set.particle(i).pose)) cloud_.log_likelihood[i] = kNegativeInfinity;
+}
+
+double MonteCarloLocalization::EffectiveSampleSize(const Cloud& cloud, double scale) {
   // N_eff = (sum w)^2 / sum w^2 with w_i = exp(l_i + scale ll_i - max): shifting by the
-  // maximum keeps both sums finite whatever the magnitudes.
-  const std::vector<Particle>& particles = particles_->particles();
+  // maximum keeps both sums finite whatever the magnitudes. A dropped particle (ll -inf)
+  // counts for nothing at any scale.
+  const std::vector<Particle>& particles = cloud.particles->particles();
+  const auto term = [&](std::size_t i) {
+    const double ll = cloud.log_likelihood[i];
+    return std::isfinite(ll) ? particles[i].log_weight + scale * ll : kNegativeInfinity;
+  };
   double max_term = kNegativeInfinity;
-  for (std::size_t i = 0; i < particles.size(); ++i)
-    max_term = std::max(max_term, particles[i].log_weight + scale * scratch_log_likelihood_[i]);
+  for (std::size_t i = 0; i < particles.size(); ++i) max_term = std::max(max_term, term(i));
   if (!std::isfinite(max_term)) return 0.0;
   double sum = 0.0, sum_squares = 0.0;
   for (std::size_t i = 0; i < particles.size(); ++i) {
-    const double term = particles[i].log_weight + scale * scratch_log_likelihood_[i] - max_term;
-    if (!std::isfinite(term)) continue;
-    const double w = std::exp(term);
+    const double t = term(i) - max_term;
+    if (!std::isfinite(t)) continue;
+    const double w = std::exp(t);
     sum += w;
     sum_squares += w * w;
   }
   return sum * sum / sum_squares;
 }
 
-double MonteCarloLocalization::TemperingScale() {
+double MonteCarloLocalization::TemperingScale(double min_effective_fraction, const Cloud& cloud) {
   const double full = options_.log_likelihood_scale;
-  const double fraction =
-      global_phase_ ? options_.global_min_effective_fraction : options_.min_effective_fraction;
-  const double target = fraction * EffectiveSampleSize(0.0);
-  if (!(target > 0.0) || EffectiveSampleSize(full) >= target) return full;
+  const double target = min_effective_fraction * EffectiveSampleSize(cloud, 0.0);
+  if (!(target > 0.0) || EffectiveSampleSize(cloud, full) >= target) return full;
   ++stats_.tempered_updates;
   // N_eff falls as the exponent grows (the weights spread apart): bisect for the largest
   // exponent that keeps the target, to 1/1024 of the full one.
   double low = 0.0, high = full;
   for (int step = 0; step < 10; ++step) {
     const double mid = 0.5 * (low + high);
-    (EffectiveSampleSize(mid) >= target ? low : high) = mid;
+    (EffectiveSampleSize(cloud, mid) >= target ? low : high) = mid;
   }
   return low;
 }
 
-void MonteCarloLocalization::ComputeEstimate() {
-  const ParticleSet& set = *particles_;
+void MonteCarloLocalization::ComputeEstimate(Cloud* cloud) const {
+  const ParticleSet& set = *cloud->particles;
   const Pose2 best = set.particle(set.BestIndex()).pose;
   const double radius2 = options_.estimate_radius_m * options_.estimate_radius_m;
   double sum_w = 0.0, sum_dx = 0.0, sum_dy = 0.0, sum_cos = 0.0, sum_sin = 0.0;
@@ -399,15 +521,13 @@ void MonteCarloLocalization::ComputeEstimate() {
     sum_sin += w * std::sin(p.pose.yaw);
   }
   // The best particle is always in the window, but its weight may underflow.
-  if (!(sum_w > 0.0)) {
-    estimate_ = best;
-    return;
-  }
-  estimate_ = Pose2(best.x + sum_dx / sum_w, best.y + sum_dy / sum_w, std::atan2(sum_sin, sum_cos));
+  cloud->estimate = sum_w > 0.0 ? Pose2(best.x + sum_dx / sum_w, best.y + sum_dy / sum_w,
+                                        std::atan2(sum_sin, sum_cos))
+                                : best;
 }
 
-void MonteCarloLocalization::UpdateConvergence(double time_s) {
-  const ParticleSet& set = *particles_;
+void MonteCarloLocalization::UpdateConvergence(Cloud* cloud) const {
+  const ParticleSet& set = *cloud->particles;
   // Offsets from one particle keep the sums well conditioned far from the origin.
   const Pose2 reference = set.particle(0).pose;
   double sum_w = 0.0, sum_dx = 0.0, sum_dy = 0.0, sum_cos = 0.0, sum_sin = 0.0;
@@ -421,7 +541,7 @@ void MonteCarloLocalization::UpdateConvergence(double time_s) {
     sum_sin += w * std::sin(p.pose.yaw);
   }
   if (!(sum_w > 0.0)) {
-    converged_ = false;
+    cloud->converged = false;
     return;
   }
   const double mean_dx = sum_dx / sum_w, mean_dy = sum_dy / sum_w;
@@ -431,22 +551,18 @@ void MonteCarloLocalization::UpdateConvergence(double time_s) {
     const double dx = p.pose.x - reference.x - mean_dx, dy = p.pose.y - reference.y - mean_dy;
     variance += std::exp(p.log_weight) * (dx * dx + dy * dy);
   }
-  position_spread_m_ = 2.0 * std::sqrt(variance / sum_w);
+  cloud->position_spread_m = 2.0 * std::sqrt(variance / sum_w);
   // Circular standard deviation sqrt(-2 ln R), R the mean resultant length.
   const double resultant = std::hypot(sum_cos, sum_sin) / sum_w;
-  heading_spread_rad_ = 2.0 * std::sqrt(-2.0 * std::log(std::clamp(resultant, 1e-300, 1.0)));
-  converged_ = position_spread_m_ < options_.converged_radius_m &&
-               heading_spread_rad_ < options_.converged_heading_rad;
-  if (converged_ && first_converged_scan_ < 0) {
-    first_converged_scan_ = scan_index_;
-    first_converged_time_s_ = time_s;
-  }
+  cloud->heading_spread_rad = 2.0 * std::sqrt(-2.0 * std::log(std::clamp(resultant, 1e-300, 1.0)));
+  cloud->converged = cloud->position_spread_m < options_.converged_radius_m &&
+                     cloud->heading_spread_rad < options_.converged_heading_rad;
 }
 
 void MonteCarloLocalization::InjectRandomParticles(double fraction) {
   // After a resampling the particles are in cumulative-weight order: random slots keep
   // the injection from always replacing the same hypotheses.
-  ParticleSet& set = *particles_;
+  ParticleSet& set = *cloud_.particles;
   const int count = static_cast<int>(std::lround(fraction * set.size()));
   for (int k = 0; k < count; ++k)
     set.SetPose(static_cast<int>(UniformIndex(rng_, set.size())), RandomFreePose());
@@ -454,10 +570,10 @@ void MonteCarloLocalization::InjectRandomParticles(double fraction) {
   stats_.random_particles += count;
 }
 
-void MonteCarloLocalization::ShrinkToTrackingSize() {
+void MonteCarloLocalization::ShrinkToTrackingSize(Cloud* cloud) {
   // Low-variance resampling of the large set, then every (N / M)-th copy: the same picks
   // as the low-variance resampler with M evenly spaced pointers.
-  ParticleSet& large = *particles_;
+  ParticleSet& large = *cloud->particles;
   large.Resample(rng_);
   ++stats_.resamplings;
   const std::int64_t n = large.size(), m = options_.particles;
@@ -466,8 +582,8 @@ void MonteCarloLocalization::ShrinkToTrackingSize() {
   small->Initialize(Pose2(), 0.0);
   for (std::int64_t j = 0; j < m; ++j)
     small->SetPose(static_cast<int>(j), large.particle(static_cast<int>(j * n / m)).pose);
-  particles_ = std::move(small);
-  scratch_log_likelihood_.assign(options_.particles, 0.0);
+  cloud->particles = std::move(small);
+  cloud->log_likelihood.assign(options_.particles, 0.0);
 }
 
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,

@@ -22,8 +22,8 @@
 // SLAM, IMU + laser, no kinematic model" paper (Kesper et al., TAROS 2015) run on a saved
 // map, with the odometry motion model (Thrun, Burgard & Fox, Probabilistic Robotics,
 // Table 5.6) as p(x_t | u_t, x_t-1) and the likelihood field (Table 6.3) as p(z_t | x_t).
-// Random particles follow Augmented_MCL (Table 8.3); a robot that stays lost is
-// localized globally again.
+// Random particles follow Augmented_MCL (Table 8.3); when the robot looks lost a global
+// search runs beside the tracked cloud and takes over only once it fits clearly better.
 
 namespace hslam::frontend {
 
@@ -42,8 +42,11 @@ struct MonteCarloLocalizationStats {
   int tempered_updates = 0;
   // Updates whose weights had all collapsed.
   int collapses = 0;
-  // Global localizations started because the robot was lost.
+  // Updates whose far-off heaviest particles were dropped (DiscardUnconvincingJump).
+  int discarded_jumps = 0;
+  // Searches started because the robot looked lost, and those that took over.
   int relocalizations = 0;
+  int search_switches = 0;
   // The odometry calibration: samples used and rejected, and its final estimate.
   int calibration_samples = 0;
   int calibration_outliers = 0;
@@ -86,51 +89,89 @@ class MonteCarloLocalization {
   // moving them. Calling it before a Start call aborts.
   Pose2 Process(const LaserScan& scan, const Pose2& raw_odometry);
 
-  // Whether the cloud was within the convergence thresholds at the last weighed update.
-  bool converged() const { return converged_; }
-  // Whether a global localization (a global start or a relocalization) is under way.
-  bool global_phase() const { return global_phase_; }
+  // Whether the tracked cloud was within the convergence thresholds at the last weighed
+  // update.
+  bool converged() const { return cloud_.converged; }
+  // Whether a global localization (a global start) is under way.
+  bool global_phase() const { return cloud_.global; }
+  // Whether a search for a lost robot runs beside the tracked cloud.
+  bool searching() const { return search_.particles != nullptr; }
   // Whether the run ever converged, and the scan index (counted from the run's first scan)
   // and time when it first did (-1 and NaN before that).
   bool ever_converged() const { return first_converged_scan_ >= 0; }
   int first_converged_scan() const { return first_converged_scan_; }
   double first_converged_time_s() const { return first_converged_time_s_; }
-  // Spread of the weighted cloud at the last weighed update (see the options).
-  double position_spread_m() const { return position_spread_m_; }
-  double heading_spread_rad() const { return heading_spread_rad_; }
+  // Spread of the tracked cloud at the last weighed update (see the options).
+  double position_spread_m() const { return cloud_.position_spread_m; }
+  double heading_spread_rad() const { return cloud_.heading_spread_rad; }
 
   const MonteCarloLocalizationOptions& options() const { return options_; }
   const MonteCarloLocalizationStats& stats() const { return stats_; }
-  // The particle set; null before a Start call.
-  const ParticleSet* particles() const { return particles_.get(); }
+  // The tracked particle set; null before a Start call.
+  const ParticleSet* particles() const { return cloud_.particles.get(); }
 
  private:
+  // A particle cloud and what is known of it at the last weighed update.
+  struct Cloud {
+    std::unique_ptr<ParticleSet> particles;
+    // The scan log-likelihood of each particle at the current update (storage reused).
+    std::vector<double> log_likelihood;
+    // Weighed with the wide global model and roughened, until it converges.
+    bool global = false;
+    bool converged = false;
+    double position_spread_m = 0.0;
+    double heading_spread_rad = 0.0;
+    Pose2 estimate;
+  };
+
   // `surface` is the map reduced to its obstacle surface (see the .cpp).
   MonteCarloLocalization(const mapping::MapImage& map, const MonteCarloLocalizationOptions& options,
                          const mapping::MapImage& surface);
   // Clears the counters and convergence of a run and reseeds the generator.
   void ResetRun();
-  // A fresh set of `count` particles and fresh per-phase state.
-  void ResetParticles(int count);
-  // Puts options.global_particles particles uniformly over the free pixels.
-  void SpreadGlobally();
+  // A fresh cloud of `count` particles at the origin, and fresh tracking state.
+  void ResetTracking(int count);
+  static void ResetCloud(int count, double resample_threshold, Cloud* cloud);
+  // Puts options.global_particles particles of `cloud` uniformly over the free pixels.
+  void SpreadGlobally(Cloud* cloud);
   Pose2 RandomFreePose();
-  // Weighs the particles by the scan, then resamples, injects random particles or starts
-  // a relocalization. Returns whether estimate_ was recomputed (false for a blank scan or
-  // a relocalization: the last estimate then goes on with odometry).
-  bool MeasurementUpdate(const LaserScan& scan);
-  // N_eff of the weights after adding scale x the scan log-likelihoods (not applied).
-  double EffectiveSampleSize(double scale) const;
-  // The tempering exponent of this update (see min_effective_fraction).
-  double TemperingScale();
-  // estimate_ from the current (normalised) weights.
-  void ComputeEstimate();
-  // Spread and convergence from the current weights, at scan scan_index_ / time_s.
-  void UpdateConvergence(double time_s);
-  // Replaces a share of the particles by random ones (right after a resampling).
+  // Weighs the clouds by the scan, then resamples, injects random particles, starts or
+  // settles a search. Returns whether estimate_ was recomputed (false for a blank scan:
+  // the last estimate then goes on with odometry). `predicted` is the last estimate moved
+  // by odometry.
+  bool MeasurementUpdate(const LaserScan& scan, const Pose2& predicted);
+  // Fills cloud->log_likelihood from `scan` (hits extended) and returns the scan's
+  // predictive log-likelihood per beam, log(sum_i w_i p(z | x_i)) / scored_beams (NaN
+  // when no particle scores a number).
+  double Weigh(const mapping::LikelihoodField& field, const LaserScan& scan, int scored_beams,
+               Cloud* cloud) const;
+  // Adds the tempered log-likelihoods to the weights (see min_effective_fraction),
+  // normalises (jittering a collapsed cloud), and updates the estimate and convergence.
+  void Absorb(double min_effective_fraction, Cloud* cloud);
+  // While tracking: when the heaviest particle lies farther than options.jump_radius_m
+  // from `predicted` yet fits the scan worse than options.jump_max_drop per beam below the
+  // long-term average, every particle that far is dropped (its scan log-likelihood set to
+  // -inf: weight zero until a resampling replaces it), unless none near would remain.
+  void DiscardUnconvincingJump(const Pose2& predicted, int scored_beams);
+  // One update of the search beside the tracked cloud, whose per-beam fit under the
+  // tracking model was `tracked_fit` (see switch_evidence).
+  void UpdateSearch(const LaserScan& scan, double tracked_fit);
+  // Records the run's first convergence of the tracked cloud, at this scan.
+  void NoteConvergence(double time_s);
+  // Ends the search; the tracked cloud's lost count starts again.
+  void EndSearch();
+  // N_eff of the cloud's weights after adding scale x its log-likelihoods (not applied).
+  static double EffectiveSampleSize(const Cloud& cloud, double scale);
+  // The tempering exponent of this update.
+  double TemperingScale(double min_effective_fraction, const Cloud& cloud);
+  // cloud->estimate from its current (normalised) weights.
+  void ComputeEstimate(Cloud* cloud) const;
+  // Spread and convergence of the cloud from its current weights.
+  void UpdateConvergence(Cloud* cloud) const;
+  // Replaces a share of the tracked particles by random ones (right after a resampling).
   void InjectRandomParticles(double fraction);
-  // Low-variance resampling of the set down to options.particles.
-  void ShrinkToTrackingSize();
+  // Low-variance resampling of the cloud down to options.particles.
+  void ShrinkToTrackingSize(Cloud* cloud);
   // After an update that recomputed the estimate: a calibration sample once the raw
   // odometry moved far enough while converged (a sample restarts whenever it is not).
   void ObserveCalibration(const Pose2& raw_odometry);
@@ -143,27 +184,29 @@ class MonteCarloLocalization {
   // Free pixels of the map, as row * cols + col.
   std::vector<std::int32_t> free_pixels_;
   std::mt19937_64 rng_;
-  std::unique_ptr<ParticleSet> particles_;
+  // The tracked cloud, which gives the estimate, and the search for a lost robot (no
+  // particles when none runs).
+  Cloud cloud_;
+  Cloud search_;
+  // Once the search converged: its per-beam fit minus the tracked cloud's, summed, and
+  // the updates since.
+  int search_updates_ = 0;
+  double search_evidence_ = 0.0;
+  int search_trial_updates_ = 0;
   // The scan being scored, hits lengthened (storage reused: no allocation per update).
   LaserScan extended_scan_;
-  // Scan log-likelihood of each particle at the current update.
-  std::vector<double> scratch_log_likelihood_;
 
   bool has_scan_ = false;
   int scan_index_ = -1;
   Pose2 update_odometry_;    // odometry at the last update
   Pose2 estimate_;           // the estimate at the last weighed update ...
   Pose2 estimate_odometry_;  // ... and the odometry then
-  bool global_phase_ = false;
   int lost_streak_ = 0;
   bool likelihood_averages_started_ = false;
   double log_likelihood_slow_ = 0.0;
   double log_likelihood_fast_ = 0.0;
-  bool converged_ = false;
   int first_converged_scan_ = -1;
   double first_converged_time_s_ = std::numeric_limits<double>::quiet_NaN();
-  double position_spread_m_ = 0.0;
-  double heading_spread_rad_ = 0.0;
   MonteCarloLocalizationStats stats_;
   OdometryCalibration calibration_;
   bool calibration_sample_started_ = false;

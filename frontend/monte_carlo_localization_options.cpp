@@ -59,6 +59,10 @@ bool MonteCarloLocalizationOptions::IsValid(std::string* why) const {
     return fail("random fractions must be in [0, 1]");
   if (!(lost_updates >= 0) || !(lost_log_likelihood_drop > 0.0))
     return fail("lost_updates must be >= 0 and lost_log_likelihood_drop positive");
+  if (!(jump_radius_m > 0.0) || !(jump_max_drop >= 0.0))
+    return fail("jump_radius_m must be positive and jump_max_drop >= 0");
+  if (!(switch_evidence > 0.0) || !(max_trial_updates >= 1) || !(max_search_updates >= 1))
+    return fail("switch_evidence must be positive, max_trial_updates and max_search_updates >= 1");
   if (!InRange(collapse_sigma_xy_m, 0.0, 100.0) || !InRange(collapse_sigma_yaw_rad, 0.0, 10.0) ||
       !InRange(global_roughening_xy_m, 0.0, 100.0) ||
       !InRange(global_roughening_yaw_rad, 0.0, 10.0))

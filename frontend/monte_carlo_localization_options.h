@@ -64,10 +64,35 @@ struct MonteCarloLocalizationOptions {
   double max_random_fraction = 0.2;
   // Lost robot (kidnapped, or tracking lost after a long blind stretch): after this many
   // consecutive weighed updates whose l_fast lies more than lost_log_likelihood_drop below
-  // l_slow, a global localization starts (0: never). Random particles alone rarely fall
-  // close enough to the robot for the narrow tracking model to notice them.
+  // l_slow, a global search starts (0: never) beside the tracked cloud, which goes on and
+  // gives the estimate. Random particles alone rarely fall close enough to the robot for
+  // the narrow tracking model to notice them.
   int lost_updates = 10;
   double lost_log_likelihood_drop = 1.5;
+  // Once the search has converged somewhere else than the tracked cloud (more than
+  // estimate_radius_m or half of converged_heading_rad away) both clouds are weighed by the
+  // tracking model; the search takes over when its per-beam scan log-likelihood has
+  // exceeded the tracked cloud's by switch_evidence in sum over the updates since and it
+  // fits within jump_max_drop of the long-term average l_slow (as a robot normally fits
+  // there; a look-alike seldom does), and is
+  // dropped when it has fallen as far behind, after max_trial_updates, or when it converged
+  // where the tracked cloud is; one that has not converged after max_search_updates ends
+  // too (a search in ACES's featureless corridors took 42 s), and the next may start
+  // from where the track is then. A robot that only looks lost (people, moved furniture, a
+  // stretch the map got wrong: fr079 at 1452-1500 s fits 2-3 per beam below normal at the
+  // right place) keeps its track, while a look-alike the search found first soon fits
+  // worse; a kidnapped robot fits several per beam worse than its new place and switches
+  // within a few updates. An infinite switch_evidence never switches.
+  double switch_evidence = 5.0;
+  int max_trial_updates = 100;
+  int max_search_updates = 500;
+  // While tracking, a heaviest particle farther than jump_radius_m from the estimate moved
+  // by odometry (a random particle on a look-alike place) may take over only if it fits the
+  // scan within jump_max_drop per beam of the long-term average l_slow; otherwise the far
+  // particles are dropped (weight zero until a resampling replaces them). An infinite
+  // jump_max_drop turns this off.
+  double jump_radius_m = 1.0;
+  double jump_max_drop = 0.5;
   // When every weight collapses (NaN scores), every particle is jittered by this spread
   // (metres, radians, 1 sigma) and the weights restart uniform.
   double collapse_sigma_xy_m = 0.3;

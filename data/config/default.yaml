@@ -529,10 +529,20 @@ localization:
   min_random_fraction: 0.1
   # ... capped at this.
   max_random_fraction: 0.2
-  # Lost: this many updates in a row far below l_slow restart globally (0: never) ...
+  # Lost: this many updates in a row far below l_slow start a global search (0: never) ...
   lost_updates: 10
   # ... far meaning l_fast more than this below l_slow (per beam).
   lost_log_likelihood_drop: 1.5
+  # The converged search takes over once it out-fits the tracked cloud by this in sum ...
+  switch_evidence: 5.0
+  # ... (per beam, over its updates), is dropped once as far behind or after this many.
+  max_trial_updates: 100
+  # A search not converged after this many updates ends (another may start).
+  max_search_updates: 500
+  # Tracking: a heaviest particle this far from the odometry-moved estimate (metres) ...
+  jump_radius_m: 1.0
+  # ... takes over only if it fits within this of l_slow (per beam); else dropped.
+  jump_max_drop: 0.5
   # When every weight collapses, particles are jittered by this (metres, 1 sigma) ...
   collapse_sigma_xy_m: 0.3
   # ... and this (radians, 1 sigma), and the weights restart uniform.

@@ -138,7 +138,7 @@ TEST_F(LocalizeCommandTest, LaserMotionNeedsNoOdometry) {
                           InitialPose() + " --quiet";
   std::string out, err;
   ASSERT_EQ(RunHslam(run + " --motion laser --out " + dir_.File("laser"), &out, &err), 0) << err;
-  ASSERT_EQ(RunHslam(run + " --out " + dir_.File("wheel"), &out, &err), 0) << err;
+  ASSERT_EQ(RunHslam(run + " --motion odometry --out " + dir_.File("wheel"), &out, &err), 0) << err;
   Trajectory laser, wheel;
   ASSERT_TRUE(ReadTumTrajectory(dir_.File("laser/trajectory.tum"), &laser).ok());
   ASSERT_TRUE(ReadTumTrajectory(dir_.File("wheel/trajectory.tum"), &wheel).ok());

@@ -213,11 +213,36 @@ TEST(MonteCarloLocalizationTest, RecoversFromKidnapping) {
                        poses[kKidnap].y - office.truth[kKidnap].y),
             5.0);  // the kidnapping is real
   EXPECT_GE(mcl.stats().relocalizations, 1);
+  EXPECT_GE(mcl.stats().search_switches, 1);  // the search found the robot and took over
   const int recovered = RecoveryScan(office, poses, kKidnap);
   ASSERT_GE(recovered, 0) << "never recovered";
+  std::printf("kidnapped: back within 0.1 m %.1f s later\n", (recovered - kKidnap) / 10.0);
   EXPECT_LT(recovered - kKidnap, 300) << "recovered after " << (recovered - kKidnap) / 10.0 << " s";
   EXPECT_LE(ErrorsOver(office, poses, recovered).mean_m, 0.05);
   EXPECT_TRUE(mcl.converged());
+}
+
+TEST(MonteCarloLocalizationTest, KeepsItsTrackWhereTheMapNoLongerFits) {
+  // 20 s (200 scans) in which three beams of four end 0.3-1.5 m from the laser (a crowd,
+  // furniture the map does not have): the true place fits far worse than it did, for long
+  // enough to call the robot lost, yet it is still the best place there is. The search
+  // that starts must not take over, and the estimate must not leave the robot.
+  OfficeRun office = SimulateOffice(8);
+  constexpr int kFrom = 1200, kTo = 1400;
+  // Uniform draws from the generator's top 53 bits: the same on every standard library.
+  std::mt19937_64 rng(3);
+  const auto unit = [&rng] { return static_cast<double>(rng() >> 11) / 9007199254740992.0; };
+  for (int k = kFrom; k < kTo; ++k)
+    for (float& range : office.scans[k].ranges_m)
+      if (unit() < 0.75) range = static_cast<float>(0.3 + 1.2 * unit());
+  MonteCarloLocalization mcl(office.map, {});
+  mcl.StartTracking(office.truth[0]);
+  const std::vector<Pose2> poses = Localize(office, &mcl);
+  EXPECT_GE(mcl.stats().relocalizations, 1);  // it did look lost
+  EXPECT_EQ(mcl.stats().search_switches, 0);
+  const Errors e = ErrorsOver(office, poses, 50);
+  EXPECT_LE(e.max_m, 0.25);
+  EXPECT_LE(e.mean_m, 0.05);
 }
 
 TEST(MonteCarloLocalizationTest, BlankScansOnlyMoveTheParticles) {
@@ -238,6 +263,7 @@ TEST(MonteCarloLocalizationTest, BlankScansOnlyMoveTheParticles) {
     ASSERT_TRUE(std::isfinite(pose.x) && std::isfinite(pose.y) && std::isfinite(pose.yaw));
   const int recovered = RecoveryScan(office, poses, kTo);
   ASSERT_GE(recovered, 0) << "never recovered";
+  std::printf("blind: back within 0.1 m %.1f s after the blank scans\n", (recovered - kTo) / 10.0);
   EXPECT_LT(recovered - kTo, 300);
   EXPECT_LE(ErrorsOver(office, poses, recovered).mean_m, 0.05);
 }
