@@ -103,7 +103,14 @@ constexpr double kFinalKeyframeMinMotion = 0.05;
 // keyframe.
 class Pipeline {
  public:
-  Pipeline(const HybridSlamOptions& options, HybridSlamRun* run) : options_(options), run_(run) {}
+  // imu-velocity has no laser track: its track is the IMU's dead reckoning, which only
+  // seeds the filter, so the filter's own motion is used there whatever the option says
+  // (the simulated office with an IMU: ATE 0.17 m from the track, 0.10 from the filter).
+  Pipeline(const HybridSlamOptions& options, HybridSlamRun* run)
+      : options_(options),
+        run_(run),
+        use_track_(options.sequential_source == HybridSlamOptions::SequentialSource::kTrack &&
+                   options.filter.motion != frontend::MotionSource::kImuVelocity) {}
 
   Status AfterScan(int scan_number, const LaserScan& scan, const frontend::FastSlamInput& input) {
     frontend::FastSlam& filter = *run_->filter;
@@ -116,8 +123,6 @@ class Pipeline {
     }
     // The front end's pose of this scan: its last update, moved along the motion track.
     const Pose2 pose = update_pose_ * (update_track_.Inverse() * input.track);
-    const bool use_track =
-        options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack;
     if (updated) {
       const Pose2 motion = keyframe_pose_.Inverse() * pose;
       const bool first = back_end.keyframes().empty();
@@ -141,8 +146,8 @@ class Pipeline {
     keyframe_of_scan_.push_back(static_cast<int>(back_end.keyframes().size()) - 1);
     // Recomputed: a feedback above moved the frame.
     const Pose2 now = update_pose_ * (update_track_.Inverse() * input.track);
-    relative_.push_back(use_track ? keyframe_track_.Inverse() * input.track
-                                  : keyframe_pose_.Inverse() * now);
+    relative_.push_back(use_track_ ? keyframe_track_.Inverse() * input.track
+                                   : keyframe_pose_.Inverse() * now);
     return Status::Ok();
   }
 
@@ -170,9 +175,7 @@ class Pipeline {
   // The sequential edge's measurement from the last keyframe to a scan at front-end pose
   // `pose` and track pose `track`: the track's motion, or the filter's.
   Pose2 MotionSinceKeyframe(const Pose2& track, const Pose2& pose) const {
-    return options_.sequential_source == HybridSlamOptions::SequentialSource::kTrack
-               ? keyframe_track_.Inverse() * track
-               : keyframe_pose_.Inverse() * pose;
+    return use_track_ ? keyframe_track_.Inverse() * track : keyframe_pose_.Inverse() * pose;
   }
 
   Trajectory Place() const {
@@ -202,6 +205,7 @@ class Pipeline {
 
   const HybridSlamOptions& options_;
   HybridSlamRun* run_;
+  const bool use_track_;
   int updates_seen_ = 0;
   Pose2 update_track_;
   Pose2 update_pose_;

@@ -30,7 +30,8 @@ struct HybridSlamOptions {
   BackEndOptions back_end;
   // Where the sequential edges' measurements (and the scans' places between keyframes)
   // come from: the best particle's motion, or the laser-odometry track the filter
-  // predicts with (locally smoother: no particle switches, no sampling jitter).
+  // predicts with (locally smoother: no particle switches, no sampling jitter). With
+  // --motion imu-velocity, whose track is the IMU's dead reckoning, always the filter.
   enum class SequentialSource { kFilter, kTrack };
   SequentialSource sequential_source = SequentialSource::kTrack;
   // After an optimisation that moved the newest keyframe at least this far, the filter is

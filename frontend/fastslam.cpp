@@ -366,7 +366,11 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
       particles_.particle(particles_.BestIndex()).trajectory->parent() != nullptr
           ? particles_.particle(particles_.BestIndex()).trajectory->parent()->pose()
           : best;
-  if (dt > 0.0) last_forward_speed_mps_ = (last_best.Inverse() * best).x / dt;
+  // The parent pose is in the frame of its time: a Reanchor since moved the particles by
+  // reanchor_since_update_, which must not count as the robot's motion.
+  if (dt > 0.0)
+    last_forward_speed_mps_ = ((reanchor_since_update_ * last_best).Inverse() * best).x / dt;
+  reanchor_since_update_ = Pose2();
   update_track_ = input.track;
   update_odometry_ = input.odometry;
   update_time_s_ = scan.time_s;
@@ -418,6 +422,7 @@ void FastSlam::Reanchor(const Pose2& T_new_old, mapping::OccupancyGrid map) {
   if (stats_.scans == 0) return;
   for (int i = 0; i < particles_.size(); ++i)
     particles_.SetPose(i, T_new_old * particles_.particle(i).pose);
+  reanchor_since_update_ = T_new_old * reanchor_since_update_;
   if (options_.map_mode == MapMode::kWeighted) {
     grids_[0] = std::move(map);
   } else {

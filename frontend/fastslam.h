@@ -197,6 +197,8 @@ class FastSlam {
   double update_time_s_ = 0.0;
   bool low_weight_sum_ = false;
   double last_forward_speed_mps_ = 0.0;
+  // The frame change of the Reanchor calls since the last update (identity if none).
+  Pose2 reanchor_since_update_;
 
   // Scratch of one update, sized once.
   ScanPoints points_;

@@ -56,6 +56,30 @@ TEST(HybridSlamTest, ClosesLoopsAndStaysNearTheTruth) {
   EXPECT_LT(ate, 0.15);
 }
 
+// IMU + laser only (no wheel odometry), the IMU's velocities in the velocity motion model:
+// the back end's corrections must not corrupt the filter's speed, which is fed back to the
+// IMU integrator (a re-anchoring counted as motion: ATE 1.6 m), nor may the IMU's dead
+// reckoning give the sequential edges (0.17 m).
+TEST(HybridSlamTest, ImuVelocityModeStaysNearTheTruth) {
+  BuiltinWorld world;
+  ASSERT_TRUE(MakeBuiltinWorld("office", &world).ok());
+  SimulatorOptions simulator;
+  simulator.seed = 1;
+  simulator.imu = true;
+  SimulationResult sim;
+  ASSERT_TRUE(Simulate(world, simulator, &sim).ok());
+  HybridSlamOptions options;  // the defaults: with 30 particles 0.16 m
+  options.filter.motion = frontend::MotionSource::kImuVelocity;
+  HybridSlamRun run;
+  ASSERT_TRUE(RunHybridSlam(sim.log, options, &run).ok());
+  ASSERT_EQ(run.trajectory.size(), sim.groundtruth.size());
+  const double ate = evaluation::ComputeAte(run.trajectory, sim.groundtruth).position_error_m.mean;
+  std::printf("office hybrid, imu-velocity: ATE mean %.4f m, %d re-anchorings\n", ate,
+              run.reanchors);
+  EXPECT_GT(run.reanchors, 0);
+  EXPECT_LT(ate, 0.15);  // SPEC §5: IMU-only modes <= 0.15 m on office
+}
+
 // The corridor loop's lap ends where it began, in a corridor whose walls fit the lap's end
 // wherever along them: the loop closes across the corridor and in heading (corridor
 // closures), and the lap's drift goes. On seed 5 only the last scan closes it: the
