@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How a relations file's translations differ from a trajectory's, relation by relation.
 
-    python3 scripts/relation_offsets.py RELATIONS TRAJECTORY.tum [--max-dt 5]
+    python3 scripts/relation_offsets.py RELATIONS TRAJECTORY.tum [--max-dt 5] [--baseline B.tum]
 
 For every relation (t1, t2, x, y, ..., yaw) with t2 - t1 <= --max-dt whose two times are
 poses of the trajectory (within 0.1 s), prints the histogram of |reference - trajectory|
@@ -10,6 +10,10 @@ Run on the raw-odometry trajectory (`hslam map LOG --method odometry`) it shows 
 reference was made: on ACES, the local relations are the odometry moved by 0, 5, 7.07
 (5, 5) or 10 cm — a 5 cm lattice of corrections — which bounds what any method can
 score there.
+With --baseline (e.g. that odometry trajectory) it also prints how far TRAJECTORY follows
+the reference's departures from the baseline: over the relations the reference moves by
+2.5 cm or more, the mean of (trajectory - baseline) along (reference - baseline), and over
+those it leaves at the baseline (< 2.5 mm), the mean |trajectory - baseline|.
 """
 import argparse
 import bisect
@@ -47,10 +51,17 @@ def main():
     parser.add_argument('relations')
     parser.add_argument('trajectory')
     parser.add_argument('--max-dt', type=float, default=5.0)
+    parser.add_argument('--baseline')
     args = parser.parse_args()
     times, poses = load_tum(args.trajectory)
     if not times:
         sys.exit(f'{args.trajectory}: no poses')
+    base_times, base_poses = load_tum(args.baseline) if args.baseline else ([], [])
+    if args.baseline and not base_times:
+        sys.exit(f'{args.baseline}: no poses')
+    followed = []  # (trajectory - baseline) along (reference - baseline), moved relations
+    kept = []  # |trajectory - baseline| where the reference is the baseline
+    moves = []  # |reference - baseline| of the moved relations
     bins = collections.Counter()
     along = across = 0.0
     used = 0
@@ -68,6 +79,17 @@ def main():
             if a is None or b is None:
                 continue
             ex, ey = relative(a, b)
+            if args.baseline:
+                c, d = pose_at(base_times, base_poses, t1), pose_at(base_times, base_poses, t2)
+                if c is None or d is None:
+                    continue
+                bx, by = relative(c, d)
+                moved = math.hypot(x - bx, y - by)
+                if moved >= 0.025:
+                    followed.append(((ex - bx) * (x - bx) + (ey - by) * (y - by)) / moved)
+                    moves.append(moved)
+                elif moved < 0.0025:
+                    kept.append(math.hypot(ex - bx, ey - by))
             dx, dy = x - ex, y - ey
             bins[round(math.hypot(dx, dy) / 0.005)] += 1
             length = math.hypot(x, y)
@@ -82,6 +104,13 @@ def main():
     for k in sorted(bins):
         print(f'  {k * 0.005:.3f}                     {bins[k]:6d}   {bins[k] / used:6.1%}')
     print(f'mean |difference| along the relation {along / used:.4f} m, across {across / used:.4f} m')
+    if followed:
+        print(f'{len(followed)} relations the reference moves >= 2.5 cm from the baseline: the '
+              f'trajectory follows {sum(followed) / len(followed):.4f} m of its '
+              f'{sum(moves) / len(moves):.4f} m on average')
+    if kept:
+        print(f'{len(kept)} relations the reference leaves at the baseline: the trajectory '
+              f'differs from it by {sum(kept) / len(kept):.4f} m on average')
 
 
 if __name__ == '__main__':
