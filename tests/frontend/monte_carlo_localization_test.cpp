@@ -238,8 +238,15 @@ TEST(MonteCarloLocalizationTest, KeepsItsTrackWhereTheMapNoLongerFits) {
   MonteCarloLocalization mcl(office.map, {});
   mcl.StartTracking(office.truth[0]);
   const std::vector<Pose2> poses = Localize(office, &mcl);
+  std::printf("clutter: %d searches, %d took over, %d jumps discarded\n",
+              mcl.stats().relocalizations, mcl.stats().search_switches,
+              mcl.stats().discarded_jumps);
   EXPECT_GE(mcl.stats().relocalizations, 1);  // it did look lost
   EXPECT_EQ(mcl.stats().search_switches, 0);
+  // Random particles on look-alikes were refused (76 updates here). With jump_max_drop
+  // infinite, which also lets a search take over however it fits, the estimate leaves the
+  // robot: 20.8 m at most, 1.1 m on average.
+  EXPECT_GT(mcl.stats().discarded_jumps, 0);
   const Errors e = ErrorsOver(office, poses, 50);
   EXPECT_LE(e.max_m, 0.25);
   EXPECT_LE(e.mean_m, 0.05);
