@@ -177,7 +177,7 @@ void MonteCarloLocalization::StartTracking(const Pose2& pose) {
   for (int i = 0; i < cloud_.particles->size(); ++i)
     cloud_.particles->SetPose(
         i, Jitter(pose, options_.initial_sigma_xy_m, options_.initial_sigma_yaw_rad, rng_));
-  cloud_.estimate = estimate_ = pose;
+  cloud_.estimate = pose;
 }
 
 void MonteCarloLocalization::StartGlobal() {
@@ -185,7 +185,6 @@ void MonteCarloLocalization::StartGlobal() {
   ResetTracking(options_.global_particles);
   SpreadGlobally(&cloud_);
   ComputeEstimate(&cloud_);
-  estimate_ = cloud_.estimate;
 }
 
 void MonteCarloLocalization::SpreadGlobally(Cloud* cloud) {
@@ -215,8 +214,8 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_od
     has_scan_ = true;
     update_odometry_ = estimate_odometry_ = odometry;
     ++stats_.updates;
-    if (MeasurementUpdate(scan, estimate_)) ObserveCalibration(raw_odometry);
-    return estimate_;
+    if (MeasurementUpdate(scan, cloud_.estimate)) ObserveCalibration(raw_odometry);
+    return cloud_.estimate;
   }
   // sample_motion_model_odometry (Table 5.6) on the motion since the last update: one
   // draw for the whole motion carries its full noise, where many small draws would add up
@@ -237,12 +236,12 @@ Pose2 MonteCarloLocalization::Process(const LaserScan& scan, const Pose2& raw_od
       }
     }
     update_odometry_ = odometry;
-    if (MeasurementUpdate(scan, estimate_ * Between(estimate_odometry_, odometry))) {
+    if (MeasurementUpdate(scan, cloud_.estimate * Between(estimate_odometry_, odometry))) {
       estimate_odometry_ = odometry;
       ObserveCalibration(raw_odometry);
     }
   }
-  return estimate_ * Between(estimate_odometry_, odometry);
+  return cloud_.estimate * Between(estimate_odometry_, odometry);
 }
 
 void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
@@ -256,7 +255,7 @@ void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
     if (raw_motion.Norm() < options_.calibration_sample_m &&
         std::abs(raw_motion.yaw) < options_.calibration_sample_rad)
       return;
-    calibration_.Observe(raw_motion, Between(sample_estimate_, estimate_), true);
+    calibration_.Observe(raw_motion, Between(sample_estimate_, cloud_.estimate), true);
     stats_.calibration_samples = calibration_.samples();
     stats_.calibration_outliers = calibration_.outliers();
     stats_.odometry_scale = calibration_.scale();
@@ -265,7 +264,7 @@ void MonteCarloLocalization::ObserveCalibration(const Pose2& raw_odometry) {
   }
   calibration_sample_started_ = true;
   sample_raw_odometry_ = raw_odometry;
-  sample_estimate_ = estimate_;
+  sample_estimate_ = cloud_.estimate;
 }
 
 double MonteCarloLocalization::Weigh(const mapping::LikelihoodField& field, const LaserScan& scan,
@@ -305,7 +304,7 @@ void MonteCarloLocalization::Absorb(double min_effective_fraction, Cloud* cloud)
   UpdateConvergence(cloud);
 }
 
-bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan, const Pose2& predicted) {
+bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan, Pose2 predicted) {
   const mapping::LikelihoodField& field = cloud_.global ? global_field_ : field_;
   ExtendHits(raw_scan, options_.hit_extension_cells * map_.resolution_m, &extended_scan_);
   const LaserScan& scan = extended_scan_;
@@ -350,7 +349,6 @@ bool MonteCarloLocalization::MeasurementUpdate(const LaserScan& raw_scan, const 
 
   Absorb(cloud_.global ? options_.global_min_effective_fraction : options_.min_effective_fraction,
          &cloud_);
-  estimate_ = cloud_.estimate;
   NoteConvergence(scan.time_s);
 
   ParticleSet& set = *cloud_.particles;
@@ -418,7 +416,6 @@ void MonteCarloLocalization::UpdateSearch(const LaserScan& scan, double tracked_
       fit >= log_likelihood_slow_ - options_.jump_max_drop) {
     ++stats_.search_switches;
     std::swap(cloud_, search_);
-    estimate_ = cloud_.estimate;
     NoteConvergence(scan.time_s);
     // A new place, a new fit: the averages restart, and no calibration sample spans the jump.
     likelihood_averages_started_ = false;

@@ -136,10 +136,10 @@ class MonteCarloLocalization {
   void SpreadGlobally(Cloud* cloud);
   Pose2 RandomFreePose();
   // Weighs the clouds by the scan, then resamples, injects random particles, starts or
-  // settles a search. Returns whether estimate_ was recomputed (false for a blank scan:
+  // settles a search. Returns whether the estimate was recomputed (false for a blank scan:
   // the last estimate then goes on with odometry). `predicted` is the last estimate moved
   // by odometry.
-  bool MeasurementUpdate(const LaserScan& scan, const Pose2& predicted);
+  bool MeasurementUpdate(const LaserScan& scan, Pose2 predicted);
   // Fills cloud->log_likelihood from `scan` (hits extended) and returns the scan's
   // predictive log-likelihood per beam, log(sum_i w_i p(z | x_i)) / scored_beams (NaN
   // when no particle scores a number).
@@ -188,8 +188,8 @@ class MonteCarloLocalization {
   // particles when none runs).
   Cloud cloud_;
   Cloud search_;
-  // Once the search converged: its per-beam fit minus the tracked cloud's, summed, and
-  // the updates since.
+  // The search's updates; once it converged, its per-beam fit minus the tracked cloud's,
+  // summed, and the updates since.
   int search_updates_ = 0;
   double search_evidence_ = 0.0;
   int search_trial_updates_ = 0;
@@ -199,8 +199,7 @@ class MonteCarloLocalization {
   bool has_scan_ = false;
   int scan_index_ = -1;
   Pose2 update_odometry_;    // odometry at the last update
-  Pose2 estimate_;           // the estimate at the last weighed update ...
-  Pose2 estimate_odometry_;  // ... and the odometry then
+  Pose2 estimate_odometry_;  // the odometry at the last weighed update (cloud_.estimate's)
   int lost_streak_ = 0;
   bool likelihood_averages_started_ = false;
   double log_likelihood_slow_ = 0.0;
