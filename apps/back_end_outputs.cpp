@@ -94,11 +94,16 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   const int accepted = stats.loops_added - stats.loops_rejected;
   report->keyframes = stats.keyframes;
   report->loop_closures_accepted = accepted;
-  report->loop_closures_rejected = static_cast<int>(stats.search.candidates) - accepted;
+  report->loop_closures_rejected =
+      static_cast<int>(stats.search.candidates + stats.drift.searches) - accepted;
   const auto count = [report](const char* name, double value) {
     report->method_counters.emplace_back(name, value);
   };
   count("keyframes", stats.keyframes);
+  count("sequential_local_matches", stats.sequential_local_matches);
+  count("sequential_local_refused", stats.sequential_local_refused);
+  count("sequential_fused", stats.sequential_fused);
+  count("sequential_disagreements", stats.sequential_disagreements);
   count("loop_candidates", static_cast<double>(stats.search.candidates));
   count("loops_little_overlap", static_cast<double>(stats.search.little_overlap));
   count("loops_at_window_edge", static_cast<double>(stats.search.at_window_edge));
@@ -111,9 +116,17 @@ void FillBackEndReport(const backend::BackEndStats& stats, RunReport* report) {
   count("loops_verified", static_cast<double>(stats.search.found));
   count("loops_corridor", static_cast<double>(stats.search.corridor));
   count("loop_submaps_built", static_cast<double>(stats.search.submaps_built));
+  count("drift_searches", static_cast<double>(stats.drift.searches));
+  count("drift_below_score", static_cast<double>(stats.drift.below_score));
+  count("drift_ambiguous", static_cast<double>(stats.drift.ambiguous));
+  count("drift_refused_refinement", static_cast<double>(stats.drift.refused_refinement));
+  count("drift_found", static_cast<double>(stats.drift.found));
+  count("drift_corridor", static_cast<double>(stats.drift.corridor));
+  count("drift_s", stats.drift.time_s);
   count("loops_inconsistent", stats.loops_inconsistent);
   count("loops_lone", stats.loops_lone);
   count("loops_added", stats.loops_added);
+  count("loops_drift", stats.loops_drift);
   count("loops_rejected_chi2", stats.loops_rejected);
   count("optimizations", stats.optimizations);
   count("optimization_s", stats.optimization_time_s);

@@ -146,6 +146,7 @@ class Schema {
   void AddScanToMapMatcher(frontend::ScanToMapMatcherOptions* o);
   void AddDistanceMap(mapping::LocalDistanceMapOptions* o);
   void AddCorrelativeSearch(backend::CorrelativeScanMatcherOptions* o);
+  void AddPointLineIcp(backend::PointLineIcpOptions* o);
   void AddBackEnd(backend::HybridSlamOptions* o);
   void PoseGraphKeys(backend::PoseGraphOptions* o);
   void AddGrid(mapping::OccupancyGridOptions* o);
@@ -348,6 +349,29 @@ void Schema::AddCorrelativeSearch(backend::CorrelativeScanMatcherOptions* o) {
          "Matches scoring below this (mean cell probability, 0..1) are rejected.");
 }
 
+void Schema::AddPointLineIcp(backend::PointLineIcpOptions* o) {
+  Number("max_range_m", &o->max_range_m, "Hits farther than this are not used (metres).");
+  Number("normal_span_m", &o->normal_span_m,
+         "A point's normal: fitted to its scan's hits within this of it (metres) ...");
+  Number("wall_gap_m", &o->wall_gap_m,
+         "... neighbours farther apart than this plus wall_gap_beams x range x beam step ...");
+  Number("wall_gap_beams", &o->wall_gap_beams, "... lie on another surface.");
+  Number("max_line_ratio", &o->max_line_ratio,
+         "A neighbourhood is a line when its minor scatter is at most this share of the major.");
+  Number("hash_cell_m", &o->hash_cell_m, "The reference points are hashed in cells of this size.");
+  Number("max_distance_m", &o->max_distance_m,
+         "Correspondences: the nearest reference point within this (metres) ...");
+  Number("min_distance_m", &o->min_distance_m, "... shrinking to this over the iterations ...");
+  Number("max_normal_angle_rad", &o->max_normal_angle_rad,
+         "... whose normal is within this of the point's (radians).");
+  Number("huber_m", &o->huber_m, "Residuals above this get Huber weights (metres).");
+  Integer("max_iterations", &o->max_iterations, "Gauss-Newton iterations at most ...");
+  Number("min_step_m", &o->min_step_m, "... stopping below this step (metres) ...");
+  Number("min_step_rad", &o->min_step_rad, "... and this (radians).");
+  Number("min_sigma_m", &o->min_sigma_m,
+         "The residuals' standard deviation is never taken below this (metres).");
+}
+
 void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   backend::BackEndOptions* o = &hybrid->back_end;
   Number("keyframe_distance_m", &o->keyframe_distance_m,
@@ -402,6 +426,94 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
   Boolean("scan_alignment", &hybrid->alignment.enabled,
           "At the end, refine each placed scan against the scans just before and after it ...");
   Integer("scan_alignment_window", &hybrid->alignment.window_scans, "... this many on each side.");
+  Boolean("local_match", &o->local_match,
+          "Sequential edges from matching each keyframe against the submap of those before it.");
+  Number("local_window_sigmas", &o->local_window_sigmas,
+         "The local match searches this many standard deviations of the guesses' noise.");
+  Number("local_decisive_share", &o->local_decisive_share,
+         "Between disagreeing sources a match decides when it fits this much better (0..1).");
+  Begin("evidence", "The noise of each motion source, learned from the verified local matches.");
+  backend::MotionEvidenceOptions* e = &o->evidence;
+  Number("prior_sigma_m", &e->prior_sigma_m,
+         "Prior noise of every source: metres per sqrt(metre) of motion ...");
+  Number("prior_sigma_rad", &e->prior_sigma_rad, "... and radians per sqrt(metre).");
+  Number("turn_metres_per_rad", &e->turn_metres_per_rad,
+         "A turn counts as this much path (metres per radian) ...");
+  Number("min_metres", &e->min_metres, "... and every step as at least this much (metres).");
+  Number("prior_weight", &e->prior_weight, "The prior weighs as this many observations ...");
+  Number("horizon", &e->horizon, "... and the learned noise forgets over this many.");
+  Number("residual_cap", &e->residual_cap,
+         "One residual counts at most this many times the current variance.");
+  Number("outlier_chi2", &e->outlier_chi2,
+         "Two estimates disagree beyond this squared Mahalanobis distance (3 dof).");
+  Number("outlier_rate_margin", &e->outlier_rate_margin,
+         "Between disagreeing sources, one is preferred when its outlier rate is this lower.");
+  End();
+  Begin("local", "The sequential edges' match against the submap of the keyframes before.");
+  backend::LocalScanMatcherOptions* m = &o->local;
+  Number("submap_travel_m", &m->submap_travel_m,
+         "The submap holds the keyframes within this much path before the new one (metres) ...");
+  Integer("max_submap_keyframes", &m->max_submap_keyframes, "... at most this many of them.");
+  Number("max_range_m", &m->max_range_m, "Hits farther than this are not used (metres).");
+  Number("resolution_m", &m->resolution_m, "Submap cell size (metres).");
+  Number("min_window_m", &m->min_window_m,
+         "The search covers at least this around the best guess (metres) ...");
+  Number("min_window_rad", &m->min_window_rad, "... and this (radians).");
+  Number("walls_gap_m", &m->walls.gap_m,
+         "Neighbouring hits closer than this plus walls_gap_beams x range x beam step ...");
+  Number("walls_gap_beams", &m->walls.gap_beams, "... are joined by a wall in the search grid ...");
+  Number("walls_max_gap_m", &m->walls.max_gap_m, "... if at most this far apart (metres).");
+  Number("min_fit_share", &m->min_fit_share,
+         "Refused: the refined scan fits the submap's walls less well than this (0..1).");
+  Number("covariance_scale", &m->covariance_scale,
+         "Edge covariance: this * H^-1 of the refinement ...");
+  Number("floor_sigma_m", &m->floor_sigma_m, "... plus this sigma squared (metres) ...");
+  Number("floor_sigma_rad", &m->floor_sigma_rad, "... and this (radians) on the diagonal.");
+  Begin("search", "The correlative search (its window narrowed to the guesses' spread).");
+  AddCorrelativeSearch(&m->search);
+  End();
+  Begin("refinement", "Point-to-line ICP against the submap's walls, the guess as prior.");
+  AddPointLineIcp(&m->refinement);
+  End();
+  End();
+  Begin("drift",
+        "Loop closure beyond the loop search's reach: the last metres against the old map.");
+  backend::DriftLoopSearchOptions* d = &o->drift;
+  Boolean("enabled", &d->enabled, "Search for closures at any drift the graph allows.");
+  Number("min_reach_m", &d->min_reach_m,
+         "Only where the drift bound to old keyframes exceeds this (metres) ...");
+  Number("every_m", &d->every_m, "... at most once per this much path (metres).");
+  Number("chunk_travel_m", &d->chunk_travel_m,
+         "The chunk searched: the keyframes within this much path before the new one ...");
+  Integer("max_chunk_keyframes", &d->max_chunk_keyframes, "... at most this many ...");
+  Number("max_range_m", &d->max_range_m, "... their hits up to this range (metres) ...");
+  Integer("max_points", &d->max_points, "... at most this many searched.");
+  Number("min_gap_m", &d->min_gap_m, "Old keyframes: at least this much graph path beyond it.");
+  Number("resolution_m", &d->resolution_m, "The search grid's cell size (metres).");
+  Number("max_window_m", &d->max_window_m, "The search window's cap (metres).");
+  Integer("branch_and_bound_depth", &d->branch_and_bound_depth, "Levels of the search tree.");
+  Number("rotation_window_rad", &d->rotation_window_rad,
+         "Beyond this heading window only the turns where the wall directions line up ...");
+  Number("min_rotation_peak", &d->min_rotation_peak,
+         "... (correlation peaks of at least this share of the strongest) ...");
+  Integer("max_rotations", &d->max_rotations, "... at most this many, are searched +- the window.");
+  Number("min_score", &d->min_score, "The best pose must score at least this ...");
+  Number("distinct_score", &d->distinct_score,
+         "... and every pose elsewhere at least this less ...");
+  Number("distinct_m", &d->distinct_m, "... elsewhere: farther than this (metres) ...");
+  Number("distinct_rad", &d->distinct_rad, "... or turned more than this (radians).");
+  Number("min_inlier_fraction", &d->min_inlier_fraction,
+         "Refused: fewer of the chunk's points than this share near old walls after ICP ...");
+  Integer("min_correspondences", &d->min_correspondences,
+          "... or fewer than this many of its points found an old wall ...");
+  Number("max_refinement_shift_m", &d->max_refinement_shift_m,
+         "... or ICP moved it farther than this from the search's pose (metres).");
+  Number("corridor_ratio", &d->corridor_ratio,
+         "A corridor: the position's variance along one direction exceeds the other's 1/this.");
+  Number("covariance_scale", &d->covariance_scale, "Edge covariance: this * H^-1 of the ICP ...");
+  Number("floor_sigma_m", &d->floor_sigma_m, "... plus this sigma squared (metres) ...");
+  Number("floor_sigma_rad", &d->floor_sigma_rad, "... and this (radians) on the diagonal.");
+  End();
   Begin("loop", "Loop-closure search: candidates near the estimate, verified against submaps.");
   backend::LoopClosureOptions* l = &o->loop;
   Number("min_travel_m", &l->min_travel_m,

@@ -2,6 +2,11 @@ add_library(hslam_backend
   pose_graph_2d.cpp
   correlative_scan_matcher.cpp
   loop_closure.cpp
+  local_scan_matcher.cpp
+  motion_evidence.cpp
+  point_line_icp.cpp
+  scan_walls.cpp
+  drift_loop_search.cpp
   back_end.cpp
   hybrid_slam.cpp
   scan_alignment.cpp

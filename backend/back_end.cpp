@@ -1,10 +1,13 @@
 #include "backend/back_end.h"
 
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
+#include <queue>
 
 namespace hslam::backend {
 namespace {
@@ -35,7 +38,12 @@ bool BackEndOptions::IsValid(std::string* why) const {
         sequential_floor_sigma_rad > 0.0 && sequential_sigma_per_m >= 0.0 &&
         sequential_sigma_rad_per_m >= 0.0))
     return fail("sequential covariance: scale and floors must be > 0, growth >= 0");
+  if (!local.IsValid(&inner)) return fail("local: " + inner);
   if (!loop.IsValid(&inner)) return fail("loop: " + inner);
+  if (!drift.IsValid(&inner)) return fail("drift: " + inner);
+  if (!evidence.IsValid(&inner)) return fail("evidence: " + inner);
+  if (!(local_window_sigmas > 0.0 && local_decisive_share >= 0.0 && local_decisive_share <= 1.0))
+    return fail("local_window_sigmas must be > 0, local_decisive_share in [0, 1]");
   if (!graph.IsValid(&inner)) return fail("graph: " + inner);
   if (!(consistency_window_m >= 0.0 && consistency_m > 0.0 && consistency_per_m >= 0.0 &&
         consistency_rad > 0.0))
@@ -51,7 +59,13 @@ bool BackEndOptions::IsValid(std::string* why) const {
 }
 
 BackEnd::BackEnd(const BackEndOptions& options)
-    : options_(options), graph_(options.graph), loop_closer_(options.loop), psm_(options.psm) {
+    : options_(options),
+      graph_(options.graph),
+      loop_closer_(options.loop),
+      drift_search_(options.drift),
+      psm_(options.psm),
+      local_matcher_(options.local),
+      evidence_(options.evidence) {
   std::string why;
   if (!options_.IsValid(&why)) {
     std::fprintf(stderr, "BackEnd: invalid options: %s\n", why.c_str());
@@ -63,12 +77,152 @@ double BackEnd::travelled_since_closure_m() const {
   return keyframes_.empty() ? 0.0 : keyframes_.back().travelled_m - last_closure_travel_m_;
 }
 
-PoseGraphEdge BackEnd::SequentialEdge(const LaserScan& scan, const Pose2& motion) {
+namespace {
+
+// The squared Mahalanobis distance between two motions of the given summed covariance.
+double Chi2(const Pose2& a, const Pose2& b, const Eigen::Matrix3d& covariance) {
+  const Eigen::Vector3d difference(a.x - b.x, a.y - b.y, WrapAngle(a.yaw - b.yaw));
+  return difference.dot(covariance.ldlt().solve(difference));
+}
+
+}  // namespace
+
+PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence::Guesses& sources) {
+  PoseGraphEdge edge;
+  edge.from = keyframes_.back().id;
+  edge.to = edge.from + 1;
+  edge.kind = PoseGraphEdge::kSequential;
+  psm_.Prepare(scan, &current_scan_);
+  local_matcher_.ExtractWalls(scan, &next_walls_);
+  const std::optional<MotionEstimate> fused = evidence_.Fuse(sources);
+  const bool agree = evidence_.Agree(sources);
+  // The hypotheses the scan judges: the sources' fusion when they agree, else each source.
+  std::vector<MotionEstimate> hypotheses;
+  if (agree) {
+    hypotheses.push_back(*fused);
+  } else {
+    ++stats_.sequential_disagreements;
+    for (int s = 0; s < kMotionSources; ++s)
+      if (sources[s])
+        hypotheses.push_back(MotionEstimate{
+            *sources[s], evidence_.Covariance(static_cast<MotionSource>(s), *sources[s])});
+  }
+  const double k = options_.local_window_sigmas;
+  const auto window_m = [k](const MotionEstimate& h) {
+    return k * std::sqrt(std::max(h.covariance(0, 0), h.covariance(1, 1)));
+  };
+  std::vector<Pose2> seeds;
+  double widest = 0.0;
+  for (const MotionEstimate& h : hypotheses) {
+    seeds.push_back(h.motion);
+    widest = std::max(widest, window_m(h));
+  }
+  // Each hypothesis's match, kept when it agrees with the hypothesis; the best fit wins.
+  std::vector<LocalScanMatch> matches;
+  if (local_matcher_.Prepare(keyframes_, poses_, walls_, scan, next_walls_, seeds, widest)) {
+    for (const MotionEstimate& hypothesis : hypotheses) {
+      const LocalScanMatch match = local_matcher_.Match(hypothesis.motion, window_m(hypothesis),
+                                                        k * std::sqrt(hypothesis.covariance(2, 2)),
+                                                        hypothesis.covariance.inverse());
+      if (!match.ok) continue;
+      // A match away from its hypothesis must fit clearly better than the hypothesis: the
+      // sources' noise is learned where they are right, and their failures are not Gaussian.
+      if (Chi2(match.T_previous_current, hypothesis.motion,
+               hypothesis.covariance + match.map_covariance) > options_.evidence.outlier_chi2 &&
+          match.fit_share < match.seed_fit_share + options_.local_decisive_share) {
+        ++stats_.sequential_local_refused;
+        continue;
+      }
+      matches.push_back(match);
+    }
+  }
+  std::optional<LocalScanMatch> best;
+  for (const LocalScanMatch& match : matches)
+    if (!best || match.fit_share > best->fit_share) best = match;
+  // The runner-up: the best fit of the matches that landed elsewhere.
+  double runner_up_share = 0.0;
+  if (best)
+    for (const LocalScanMatch& match : matches)
+      if (Chi2(match.T_previous_current, best->T_previous_current,
+               match.map_covariance + best->map_covariance) > options_.evidence.outlier_chi2)
+        runner_up_share = std::max(runner_up_share, match.fit_share);
+  // Sources that agree: the best match, from their fusion.
+  if (best && agree) {
+    ++stats_.sequential_local_matches;
+    evidence_.Observe(sources, MotionEstimate{best->T_previous_current, best->map_covariance});
+    edge.T_from_to = best->T_previous_current;
+    edge.information = best->information;
+    return edge;
+  }
+  // Sources that disagree: the one that disagreed least often with the verified motions so
+  // far, and of equals the wheel odometry, the one source that measures without the laser
+  // (the track and the filter both follow laser matches).
+  MotionEstimate chosen = agree ? *fused : hypotheses.front();
+  if (!agree) {
+    constexpr std::array<MotionSource, kMotionSources> kPreference{
+        MotionSource::kOdometry, MotionSource::kTrack, MotionSource::kFilter};
+    double best_rate = 2.0;
+    for (const MotionSource source : kPreference) {
+      const int s = static_cast<int>(source);
+      if (!sources[s]) continue;
+      const double rate = evidence_.OutlierRate(source);
+      if (rate < best_rate - options_.evidence.outlier_rate_margin) {
+        best_rate = rate;
+        chosen = MotionEstimate{*sources[s], evidence_.Covariance(source, *sources[s])};
+      }
+    }
+    if (best) {
+      // The match where the walls say something, that source where they do not (a
+      // corridor's axis) — when the two agree there.
+      if (Chi2(best->T_previous_current, chosen.motion, chosen.covariance + best->map_covariance) <=
+          options_.evidence.outlier_chi2) {
+        ++stats_.sequential_local_matches;
+        const Eigen::Matrix3d match_information = best->map_covariance.inverse();
+        const Eigen::Matrix3d source_information = chosen.covariance.inverse();
+        const Eigen::Vector3d from_match(best->T_previous_current.x, best->T_previous_current.y,
+                                         0.0);
+        const Eigen::Vector3d from_source(
+            chosen.motion.x, chosen.motion.y,
+            WrapAngle(chosen.motion.yaw - best->T_previous_current.yaw));
+        const Eigen::Matrix3d information = match_information + source_information;
+        const Eigen::Vector3d motion = information.ldlt().solve(match_information * from_match +
+                                                                source_information * from_source);
+        edge.T_from_to = Pose2(motion.x(), motion.y(), best->T_previous_current.yaw + motion.z());
+        edge.information = 0.5 * (information + information.transpose());
+        return edge;
+      }
+      // Else the scan overrules the source only when it tells clearly.
+      if (best->fit_share >= runner_up_share + options_.local_decisive_share) {
+        ++stats_.sequential_local_matches;
+        edge.T_from_to = best->T_previous_current;
+        edge.information = best->information;
+        return edge;
+      }
+    }
+  }
+  // No verdict: that source (or the agreeing sources' fusion), as uncertain as the
+  // disagreement, so that a loop closure can still move it.
+  ++stats_.sequential_fused;
+  Eigen::Matrix3d covariance = chosen.covariance;
+  for (const MotionEstimate& h : hypotheses) {
+    const Eigen::Vector3d d(h.motion.x - chosen.motion.x, h.motion.y - chosen.motion.y,
+                            WrapAngle(h.motion.yaw - chosen.motion.yaw));
+    covariance += d * d.transpose() / static_cast<double>(hypotheses.size());
+  }
+  edge.T_from_to = chosen.motion;
+  edge.information = covariance.inverse();
+  edge.information = 0.5 * (edge.information + edge.information.transpose()).eval();
+  return edge;
+}
+
+PoseGraphEdge BackEnd::SequentialEdge(const LaserScan& scan, const Pose2& motion,
+                                      const MotionEvidence::Guesses* sources) {
   PoseGraphEdge edge;
   edge.from = keyframes_.back().id;
   edge.to = edge.from + 1;
   edge.T_from_to = motion;
   edge.kind = PoseGraphEdge::kSequential;
+  if (options_.local_match && sources != nullptr) return EvidenceEdge(scan, *sources);
   psm_.Prepare(scan, &current_scan_);
   const frontend::PsmResult match = psm_.Match(previous_scan_, current_scan_, motion);
   Eigen::Matrix3d covariance;
@@ -105,6 +259,15 @@ Status BackEnd::AddNode(const LaserScan& scan, int scan_index, const Pose2& pose
   if (sequential != nullptr)
     if (Status s = graph_.AddEdge(*sequential, &edge_index); !s.ok()) return s;
   sequential_edges_.push_back(edge_index);
+  if (next_walls_.size() == 0 && scan.size() > 0) local_matcher_.ExtractWalls(scan, &next_walls_);
+  walls_.push_back(std::move(next_walls_));
+  next_walls_.clear();
+  links_.emplace_back();
+  if (sequential != nullptr) {
+    const double path = keyframe.travelled_m - keyframes_.back().travelled_m;
+    links_[keyframe.id].push_back({keyframe.id - 1, path, edge_index});
+    links_[keyframe.id - 1].push_back({keyframe.id, path, edge_index});
+  }
   keyframes_.push_back(keyframe);
   poses_.push_back(pose);
   ++stats_.keyframes;
@@ -112,7 +275,7 @@ Status BackEnd::AddNode(const LaserScan& scan, int scan_index, const Pose2& pose
 }
 
 Status BackEnd::AddKeyframe(const LaserScan& scan, int scan_index, const Pose2& motion,
-                            Update* update) {
+                            Update* update, const MotionEvidence::Guesses* sources) {
   Update local;
   Update& result = update != nullptr ? *update : local;
   result = Update{};
@@ -120,8 +283,9 @@ Status BackEnd::AddKeyframe(const LaserScan& scan, int scan_index, const Pose2& 
     psm_.Prepare(scan, &previous_scan_);
     return AddNode(scan, scan_index, motion, nullptr);
   }
-  const PoseGraphEdge edge = SequentialEdge(scan, motion);
-  if (Status s = AddNode(scan, scan_index, poses_.back() * motion, &edge); !s.ok()) return s;
+  const PoseGraphEdge edge = SequentialEdge(scan, motion, sources);
+  if (Status s = AddNode(scan, scan_index, poses_.back() * edge.T_from_to, &edge); !s.ok())
+    return s;
   std::swap(previous_scan_, current_scan_);
   return SearchLoops(&result);
 }
@@ -159,7 +323,12 @@ bool BackEnd::Consistent(const Hypothesis& a, const Hypothesis& b) const {
 Status BackEnd::AddLoop(Hypothesis* hypothesis, bool* urgent) {
   if (hypothesis->added) return Status::Ok();
   int index = 0;
-  if (Status s = graph_.AddEdge(hypothesis->closure.edge, &index); !s.ok()) return s;
+  PoseGraphEdge edge = hypothesis->closure.edge;
+  edge.robust = !hypothesis->drift;
+  if (Status s = graph_.AddEdge(edge, &index); !s.ok()) return s;
+  links_[edge.from].push_back({edge.to, 0.0, index});
+  links_[edge.to].push_back({edge.from, 0.0, index});
+  stats_.loops_drift += hypothesis->drift ? 1 : 0;
   hypothesis->added = true;
   loop_edges_.push_back(index);
   ++stats_.loops_added;
@@ -201,6 +370,7 @@ Status BackEnd::SearchLoops(Update* update) {
     }
     recent_.push_back(hypothesis);
   }
+  if (Status s = SearchDrift(now, &urgent); !s.ok()) return s;
   update->loops_added = stats_.loops_added - loops_before;
   urgent_pending_ = urgent_pending_ || urgent;
   const int keyframes = static_cast<int>(keyframes_.size());
@@ -245,6 +415,49 @@ Status BackEnd::Optimize(int max_iterations, int max_rounds) {
   return Status::Ok();
 }
 
+std::vector<double> BackEnd::GraphPaths() const {
+  const int count = static_cast<int>(keyframes_.size());
+  std::vector<double> path(count, std::numeric_limits<double>::infinity());
+  using Entry = std::pair<double, int>;
+  std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> queue;
+  path[count - 1] = 0.0;
+  queue.push({0.0, count - 1});
+  while (!queue.empty()) {
+    const auto [d, node] = queue.top();
+    queue.pop();
+    if (d > path[node]) continue;
+    for (const Link& link : links_[node]) {
+      if (link.edge >= 0 && !graph_.edge_enabled(link.edge)) continue;
+      const double next = d + link.path_m;
+      if (next < path[link.node]) {
+        path[link.node] = next;
+        queue.push({next, link.node});
+      }
+    }
+  }
+  return path;
+}
+
+Status BackEnd::SearchDrift(double now, bool* urgent) {
+  if (!options_.drift.enabled || now - last_drift_search_m_ < options_.drift.every_m)
+    return Status::Ok();
+  last_drift_search_m_ = now;
+  const int current = static_cast<int>(keyframes_.size()) - 1;
+  const std::optional<LoopClosure> closure = drift_search_.Search(
+      keyframes_, poses_, walls_, current, GraphPaths(), options_.loop.drift_m,
+      options_.loop.drift_per_m, options_.loop.drift_rad, options_.loop.drift_rad_per_m);
+  stats_.drift = drift_search_.stats();
+  if (!closure) return Status::Ok();
+  Hypothesis hypothesis{*closure, now, false, true};
+  for (Hypothesis& old : recent_) {
+    if (!Consistent(old, hypothesis)) continue;
+    if (Status s = AddLoop(&old, urgent); !s.ok()) return s;
+    if (Status s = AddLoop(&hypothesis, urgent); !s.ok()) return s;
+  }
+  recent_.push_back(hypothesis);
+  return Status::Ok();
+}
+
 double BackEnd::ChainChi2(const PoseGraphEdge& loop) const {
   // Compose the sequential measurements from `from` to `to` with first-order covariance
   // propagation, in `from`'s frame: P ← P·T, Σ ← J_P Σ J_Pᵀ + J_T C J_Tᵀ.
@@ -271,7 +484,7 @@ double BackEnd::ChainChi2(const PoseGraphEdge& loop) const {
 
 Status BackEnd::ResolveLone(Hypothesis* hypothesis, bool* urgent) {
   if (hypothesis->added) return Status::Ok();
-  if (hypothesis->closure.score >= options_.lone_min_score &&
+  if (!hypothesis->drift && hypothesis->closure.score >= options_.lone_min_score &&
       ChainChi2(hypothesis->closure.edge) <= options_.lone_max_chi2) {
     ++stats_.loops_lone;
     return AddLoop(hypothesis, urgent);

@@ -2,12 +2,16 @@
 #define HSLAM_BACKEND_BACK_END_H_
 
 #include <Eigen/Core>
+#include <array>
 #include <deque>
 #include <string>
 #include <vector>
 
+#include "backend/drift_loop_search.h"
 #include "backend/keyframe.h"
+#include "backend/local_scan_matcher.h"
 #include "backend/loop_closure.h"
+#include "backend/motion_evidence.h"
 #include "backend/pose_graph_2d.h"
 #include "core/pose2.h"
 #include "core/sensor_data.h"
@@ -36,7 +40,20 @@ struct BackEndOptions {
   double sequential_floor_sigma_rad = 0.005;
   double sequential_sigma_per_m = 0.05;
   double sequential_sigma_rad_per_m = 0.02;
+  // Sequential edges measured by matching the new keyframe's scan against the submap of
+  // the keyframes before it, from the best of the front end's motion guesses.
+  // The search window covers the fused guesses' uncertainty: this many standard deviations.
+  bool local_match = true;
+  LocalScanMatcherOptions local;
+  double local_window_sigmas = 3.0;
+  // Where the sources disagree, the best hypothesis's match must have this much larger a
+  // share of inliers than the next one's, or no match decides.
+  double local_decisive_share = 0.05;
+  // The sources' noise, learned from the local matches.
+  MotionEvidenceOptions evidence;
   LoopClosureOptions loop;
+  // Loop closure beyond the loop search's reach (its drift bounds: loop.drift_*).
+  DriftLoopSearchOptions drift;
   // Geometric consistency: a verified closure enters the graph only once another one,
   // found within consistency_window_m of path before it, agrees with it: both put the
   // newer keyframe within consistency_m (+ consistency_per_m per metre of path between
@@ -83,12 +100,18 @@ struct BackEndOptions {
 
 struct BackEndStats {
   int keyframes = 0;
-  int sequential_psm_failures = 0;  // sequential edges with the fallback covariance
+  int sequential_psm_failures = 0;   // sequential edges with the fallback covariance
+  int sequential_local_matches = 0;  // sequential edges from the local match
+  int sequential_local_refused = 0;  // local matches that disagreed with the sources
+  int sequential_fused = 0;          // sequential edges from the sources' fusion
+  int sequential_disagreements = 0;  // keyframes whose sources disagreed
   LoopClosureStats search;
+  DriftLoopSearchStats drift;
   int loops_inconsistent = 0;  // verified closures neither confirmed nor explained: dropped
   int loops_lone = 0;          // verified closures added unconfirmed (chain-consistent)
   int loops_added = 0;         // verified closures added to the graph
   int loops_rejected = 0;      // of those, disabled by the chi-square check
+  int loops_drift = 0;         // of those added, from the drift search
   int optimizations = 0;
   double optimization_time_s = 0.0;
   double max_optimization_time_s = 0.0;
@@ -113,8 +136,10 @@ class BackEnd {
   // keyframe's estimate times `motion` (the front end's motion since the previous
   // keyframe), with a sequential edge; then searches loop closures and optimises when they
   // ask for it. The scan must outlive the back end. Internal when Ceres fails.
+  // `sources`, when given: the motion as each source measured it; with local_match, the
+  // edge is then their evidence (see SequentialEdge) and `motion` only what they lack.
   Status AddKeyframe(const LaserScan& scan, int scan_index, const Pose2& motion,
-                     Update* update = nullptr);
+                     Update* update = nullptr, const MotionEvidence::Guesses* sources = nullptr);
 
   // Resolves the closures still waiting, then optimises to convergence (no iteration cap)
   // when the graph has loop edges.
@@ -138,7 +163,11 @@ class BackEnd {
  private:
   Status AddNode(const LaserScan& scan, int scan_index, const Pose2& pose,
                  const PoseGraphEdge* sequential);
-  PoseGraphEdge SequentialEdge(const LaserScan& scan, const Pose2& motion);
+  PoseGraphEdge SequentialEdge(const LaserScan& scan, const Pose2& motion,
+                               const MotionEvidence::Guesses* sources);
+  // The sequential edge from the sources' evidence: the local match from the fused guesses
+  // when it agrees with them, else their fusion.
+  PoseGraphEdge EvidenceEdge(const LaserScan& scan, const MotionEvidence::Guesses& sources);
   Status SearchLoops(Update* update);
   // Up to max_rounds rounds of optimising and disabling the loop edges that fail
   // reject_chi2; max_iterations as PoseGraph2D::Optimize's.
@@ -148,7 +177,12 @@ class BackEnd {
     LoopClosure closure;
     double travelled_m = 0.0;  // path at the newer keyframe
     bool added = false;
+    bool drift = false;  // from the drift search: confirmed or nothing, and not robust
   };
+  // Each keyframe's path through the graph from the newest (metres): along sequential
+  // edges, a loop edge counting as none.
+  std::vector<double> GraphPaths() const;
+  Status SearchDrift(double now, bool* urgent);
   bool Consistent(const Hypothesis& a, const Hypothesis& b) const;
   // The chi-square of the closure against the chain of sequential edges between its nodes.
   double ChainChi2(const PoseGraphEdge& loop) const;
@@ -159,11 +193,25 @@ class BackEnd {
   const BackEndOptions options_;
   PoseGraph2D graph_;
   LoopCloser loop_closer_;
+  DriftLoopSearch drift_search_;
+  double last_drift_search_m_ = -1e9;
+  // Per node: (neighbour, path metres, graph edge index) of its edges.
+  struct Link {
+    int node;
+    double path_m;
+    int edge;
+  };
+  std::vector<std::vector<Link>> links_;
   frontend::PolarScanMatcher psm_;
+  LocalScanMatcher local_matcher_;
+  MotionEvidence evidence_;
   frontend::PolarScan previous_scan_;
   frontend::PolarScan current_scan_;
   std::vector<Keyframe> keyframes_;
   std::vector<Pose2> poses_;
+  // Each keyframe's hits with normals in its robot frame, and the next keyframe's.
+  std::vector<OrientedPoints> walls_;
+  OrientedPoints next_walls_;
   std::vector<int> loop_edges_;        // graph edge indices of the loop edges
   std::vector<int> sequential_edges_;  // per node: its incoming sequential edge (-1: none)
   std::vector<Hypothesis> recent_;     // closures within consistency_window_m of path

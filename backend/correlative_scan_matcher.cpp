@@ -248,8 +248,8 @@ bool CorrelativeScanMatcherOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = reason;
     return false;
   };
-  if (!(linear_window_m >= 0.0 && linear_window_m <= 20.0))
-    return fail("linear_window_m must be in [0, 20]");
+  if (!(linear_window_m >= 0.0 && linear_window_m <= 100.0))
+    return fail("linear_window_m must be in [0, 100]");
   if (!(angular_window_rad >= 0.0 && angular_window_rad <= M_PI))
     return fail("angular_window_rad must be in [0, pi]");
   if (!(max_range_m > 0.0 && max_range_m <= 100.0)) return fail("max_range_m must be in (0, 100]");
@@ -322,6 +322,16 @@ bool CorrelativeScanMatcher::Prepare(const CorrelationGrid& grid,
   const int half_angles =
       static_cast<int>(std::ceil(angular_window_rad_ / angular_step_rad_ - 1e-9));
   num_angles_ = 2 * half_angles + 1;
+  has_exclusion_ = window && window->excluded;
+  if (has_exclusion_) {
+    excluded_x_ = static_cast<int>(std::lround((window->excluded->x - center.x) / resolution));
+    excluded_y_ = static_cast<int>(std::lround((window->excluded->y - center.y) / resolution));
+    excluded_angle_ =
+        half_angles + static_cast<int>(std::lround(WrapAngle(window->excluded->yaw - center.yaw) /
+                                                   angular_step_rad_));
+    excluded_cells_ = static_cast<int>(std::ceil(window->excluded_m / resolution));
+    excluded_angles_ = static_cast<int>(std::ceil(window->excluded_rad / angular_step_rad_));
+  }
   result->angular_step_rad = angular_step_rad_;
   result->linear_window_m = linear_window_m_;
   result->angular_window_rad = angular_window_rad_;
@@ -404,7 +414,7 @@ void CorrelativeScanMatcher::Search(const CorrelationGrid& grid, int level,
   for (const Candidate& candidate : *candidates) {
     if (candidate.score <= best->score) break;
     if (level == 0) {  // a search of depth 1: the roots are leaves
-      *best = candidate;
+      if (!Excluded(candidate.angle, candidate.x, candidate.y)) *best = candidate;
       continue;
     }
     const int blocks = (index_counts_[candidate.angle] + kBlock - 1) / kBlock;
@@ -432,7 +442,7 @@ void CorrelativeScanMatcher::Search(const CorrelationGrid& grid, int level,
         if (score <= best->score) continue;
         // Leaves in the order a stable sort would give them: the first of the best wins.
         if (level == 1) {
-          *best = {candidate.angle, x, y, score, row};
+          if (!Excluded(candidate.angle, x, y)) *best = {candidate.angle, x, y, score, row};
         } else {
           children.push_back({candidate.angle, x, y, score, row});
         }
@@ -531,7 +541,7 @@ CorrelativeMatchResult CorrelativeScanMatcher::MatchExhaustive(
       for (int y = -linear_cells_; y <= linear_cells_; ++y) {
         const int score =
             Score(fine, a, x, y, -1, suffix_.data(), block_sums_[0].data()) - Penalty(a, x, y, 1);
-        if (score > best.score) best = {a, x, y, score, 0};
+        if (score > best.score && !Excluded(a, x, y)) best = {a, x, y, score, 0};
       }
   nodes_scored_ =
       static_cast<std::int64_t>(num_angles_) * (2 * linear_cells_ + 1) * (2 * linear_cells_ + 1);

@@ -174,11 +174,19 @@ class CorrelativeScanMatcher {
   // score_per_m · (distance from the centre) and score_per_rad · |turn from it|: a prior
   // for a caller that knows how far the centre can be off. Of near-equal look-alikes the
   // nearest then wins. The result's score is the chosen pose's own (unpenalised) one.
+  // With `excluded`, poses within excluded_m (in x and in y) and excluded_rad of it are
+  // left out: the best pose elsewhere, to tell a unique match from a look-alike's.
   struct Window {
+    Window() = default;
+    Window(double linear, double angular, double per_m = 0.0, double per_rad = 0.0)
+        : linear_m(linear), angular_rad(angular), score_per_m(per_m), score_per_rad(per_rad) {}
     double linear_m = 0.0;
     double angular_rad = 0.0;
     double score_per_m = 0.0;
     double score_per_rad = 0.0;
+    std::optional<Pose2> excluded;
+    double excluded_m = 0.0;
+    double excluded_rad = 0.0;
   };
   CorrelativeMatchResult Match(const CorrelationGrid& grid,
                                const std::vector<Eigen::Vector2d>& points_robot,
@@ -220,6 +228,12 @@ class CorrelativeScanMatcher {
   // The prior's penalty (score sum units, rounded down) of the lattice pose nearest the
   // centre among angle `angle` and offsets [x, x + size) × [y, y + size): a lower bound of
   // every such pose's penalty, exact for size 1.
+  // Whether the lattice pose (angle, x, y) lies in the window's excluded zone.
+  bool Excluded(int angle, int x, int y) const {
+    return has_exclusion_ && std::abs(x - excluded_x_) <= excluded_cells_ &&
+           std::abs(y - excluded_y_) <= excluded_cells_ &&
+           std::abs(angle - excluded_angle_) <= excluded_angles_;
+  }
   int Penalty(int angle, int x, int y, int size) const {
     if (penalty_per_cell_ == 0.0 && penalty_per_angle_ == 0.0) return 0;
     const auto nearest = [size](int v) {
@@ -249,6 +263,9 @@ class CorrelativeScanMatcher {
   double angular_window_rad_ = 0.0;
   double penalty_per_cell_ = 0.0;   // the window's prior in sum units per cell of shift ...
   double penalty_per_angle_ = 0.0;  // ... and per angular step
+  bool has_exclusion_ = false;
+  int excluded_x_ = 0, excluded_y_ = 0, excluded_angle_ = 0;
+  int excluded_cells_ = 0, excluded_angles_ = 0;
   std::int64_t nodes_scored_ = 0;
   std::vector<std::vector<Candidate>> children_;  // per level, reused
   // Per level, num_blocks_ block sums per candidate (Candidate::row); the bound suffix of

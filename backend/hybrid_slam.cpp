@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <unordered_set>
 
 #include "core/resource_usage.h"
@@ -129,10 +130,20 @@ class Pipeline {
       if (first || motion.Norm() >= options_.back_end.keyframe_distance_m ||
           std::abs(motion.yaw) >= options_.back_end.keyframe_angle_rad) {
         const Pose2 measured = MotionSinceKeyframe(input.track, pose);
+        MotionEvidence::Guesses sources;
+        if (!first) {
+          sources[static_cast<int>(MotionSource::kTrack)] = keyframe_track_.Inverse() * input.track;
+          sources[static_cast<int>(MotionSource::kFilter)] = keyframe_pose_.Inverse() * pose;
+          if (input.odometry && keyframe_odometry_)
+            sources[static_cast<int>(MotionSource::kOdometry)] =
+                keyframe_odometry_->Inverse() * *input.odometry;
+        }
         BackEnd::Update update;
-        if (Status s = back_end.AddKeyframe(scan, scan_number, first ? pose : measured, &update);
+        if (Status s = back_end.AddKeyframe(scan, scan_number, first ? pose : measured, &update,
+                                            first ? nullptr : &sources);
             !s.ok())
           return s;
+        keyframe_odometry_ = input.odometry;
         keyframe_motions_.push_back(first ? Pose2() : measured);
         keyframe_pose_ = pose;
         keyframe_track_ = input.track;
@@ -211,6 +222,7 @@ class Pipeline {
   Pose2 update_pose_;
   Pose2 keyframe_pose_;
   Pose2 keyframe_track_;
+  std::optional<Pose2> keyframe_odometry_;
   std::vector<Pose2> keyframe_motions_;
   std::vector<double> scan_times_;
   std::vector<int> keyframe_of_scan_;

@@ -305,7 +305,8 @@ Status PoseGraph2D::AddEdge(const PoseGraphEdge& edge, int* index) {
 }
 
 void PoseGraph2D::AddResidual(EdgeState* edge) {
-  ceres::LossFunction* loss = edge->edge.kind == PoseGraphEdge::kLoop ? loop_loss_.get() : nullptr;
+  ceres::LossFunction* loss =
+      edge->edge.kind == PoseGraphEdge::kLoop && edge->edge.robust ? loop_loss_.get() : nullptr;
   edge->residual = problem_->AddResidualBlock(
       CreatePoseGraph2DCostFunction(edge->edge.T_from_to, edge->sqrt_information).release(), loss,
       edge->from->pose, edge->to->pose);
@@ -356,7 +357,7 @@ bool PoseGraph2D::TryLinearInitialGuess() {
     if (edge.residual != nullptr)
       edges.push_back({index_of_id_.at(edge.edge.from), index_of_id_.at(edge.edge.to),
                        edge.edge.T_from_to, edge.edge.information,
-                       edge.edge.kind == PoseGraphEdge::kLoop});
+                       edge.edge.kind == PoseGraphEdge::kLoop && edge.edge.robust});
   const std::optional<std::vector<Pose2>> guess =
       internal::LinearInitialGuess(Nodes(), edges, loop_loss_.get());
   if (!guess) return false;

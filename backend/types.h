@@ -28,6 +28,9 @@ struct PoseGraphEdge {
   Pose2 T_from_to;
   Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
   Kind kind = kSequential;
+  // Loop edges only: whether the optimiser puts its robust loss on it. A closure of a large
+  // drift, confirmed, is not: the loss would all but ignore the metres it has to pull.
+  bool robust = true;
 };
 
 }  // namespace hslam::backend

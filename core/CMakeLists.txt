@@ -13,6 +13,7 @@ add_library(hslam_core
   numeric_table_reader.cpp
   world.cpp
   builtin_worlds.cpp
+  random_world.cpp
   simulator.cpp
 )
 target_include_directories(hslam_core PUBLIC ${PROJECT_SOURCE_DIR})

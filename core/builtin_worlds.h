@@ -18,7 +18,8 @@ struct BuiltinWorld {
   Route route;
 };
 
-// The names MakeBuiltinWorld accepts: "office" and "corridor-loop".
+// The names MakeBuiltinWorld accepts: "office" and "corridor-loop". (The generated
+// building of `--world random` is MakeRandomWorld's, core/random_world.h.)
 std::vector<std::string> BuiltinWorldNames();
 
 // Draws a built-in world at 0.05 m per cell:

@@ -25,7 +25,9 @@ struct LaserPresetRow {
 };
 constexpr LaserPresetRow kPresets[] = {{"lms200", 181, 180.0, 0.0, 8.0, 10.0, 0.01},
                                        {"urg04lx", 682, 240.0, 0.02, 5.6, 10.0, 0.02},
-                                       {"utm30lx", 1081, 270.0, 0.1, 30.0, 20.0, 0.01}};
+                                       {"utm30lx", 1081, 270.0, 0.1, 30.0, 20.0, 0.01},
+                                       {"lms291", 361, 180.0, 0.0, 30.0, 5.0, 0.01}};
+constexpr int kPresetCount = static_cast<int>(sizeof(kPresets) / sizeof(kPresets[0]));
 
 // A SplitMix64 step (Steele et al., "Fast splittable pseudorandom number generators",
 // OOPSLA 2014): turns one user seed into well-separated seeds for independent streams,
@@ -141,14 +143,70 @@ void IntegrateArc(double v_mps, double w_radps, double dt_s, Pose2* pose) {
   }
 }
 
-// Dead reckoning from the two wheel distances, as robot firmware does it: the chord of
-// the step's arc taken at the mid-step heading.
-void IntegrateWheels(double left_m, double right_m, double wheel_base_m, Pose2* pose) {
-  const double ds_m = 0.5 * (left_m + right_m);
-  const double dyaw_rad = (right_m - left_m) / wheel_base_m;
+// Dead reckoning from the distance and turn measured over a step, as robot firmware does
+// it: the chord of the step's arc taken at the mid-step heading.
+void IntegrateOdometry(double ds_m, double dyaw_rad, Pose2* pose) {
   const double mid_yaw = pose->yaw + 0.5 * dyaw_rad;
   *pose = Pose2(pose->x + ds_m * std::cos(mid_yaw), pose->y + ds_m * std::sin(mid_yaw),
                 pose->yaw + dyaw_rad);
+}
+
+// Uniform in [0, 1) from the engine's top 53 bits.
+double UnitDraw(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// The odometry's heading errors beyond the wheels' (SimulatorOptions::turn_gain_error
+// and the heading_* fields): gain, drift, random walk and bumps, per step.
+class HeadingErrors {
+ public:
+  HeadingErrors(const SimulatorOptions& options, std::uint64_t walk_seed, std::uint64_t bump_seed)
+      : options_(options), walk_rng_(walk_seed), bump_rng_(bump_seed) {
+    if (options.heading_bumps_per_100m > 0.0) next_bump_m_ = BumpGap();
+  }
+
+  bool enabled() const {
+    return options_.turn_gain_error != 0.0 || options_.heading_drift_rad_per_m != 0.0 ||
+           options_.heading_walk_rad_per_sqrt_m > 0.0 ||
+           (options_.heading_bumps_per_100m > 0.0 && options_.heading_bump_rad > 0.0);
+  }
+
+  // The error added to the reported turn of a step of true turn `dyaw_rad` over `d_m`.
+  double Step(double dyaw_rad, double d_m) {
+    double error_rad = options_.turn_gain_error * dyaw_rad + options_.heading_drift_rad_per_m * d_m;
+    // The walk's variance grows with distance: walk^2 * d per step sums to walk^2 * D.
+    if (options_.heading_walk_rad_per_sqrt_m > 0.0)
+      error_rad +=
+          options_.heading_walk_rad_per_sqrt_m * std::sqrt(d_m) * walk_gaussian_(walk_rng_);
+    if (options_.heading_bumps_per_100m > 0.0) {
+      travelled_m_ += d_m;
+      while (travelled_m_ >= next_bump_m_) {
+        error_rad +=
+            (bump_rng_() >> 63) != 0 ? options_.heading_bump_rad : -options_.heading_bump_rad;
+        next_bump_m_ += BumpGap();
+      }
+    }
+    return error_rad;
+  }
+
+ private:
+  // Distance to the next bump: exponential with mean 100 m / rate (inverse transform).
+  double BumpGap() {
+    return -std::log(1.0 - UnitDraw(bump_rng_)) * 100.0 / options_.heading_bumps_per_100m;
+  }
+
+  const SimulatorOptions& options_;
+  std::mt19937_64 walk_rng_;
+  std::mt19937_64 bump_rng_;
+  std::normal_distribution<double> walk_gaussian_{0.0, 1.0};
+  double travelled_m_ = 0.0;
+  double next_bump_m_ = 0.0;
+};
+
+// The range reported for a hit at `range_m`: rounded to the laser's range step, if any.
+double QuantizedRange(const LaserOptions& laser, double range_m) {
+  if (!(laser.range_step_m > 0.0)) return range_m;
+  const double step = laser.range_step_m;
+  const double rounded = std::round(range_m / step) * step;
+  return rounded > laser.range_max_m ? std::floor(laser.range_max_m / step) * step : rounded;
 }
 
 // One scan from the true robot pose. Random draws happen in beam order, so a seed fixes
@@ -172,8 +230,8 @@ void SimulateScan(const World& world, const LaserOptions& laser, const Pose2& ro
     } else if (u < spurious || !std::isfinite(range_m)) {
       reading = static_cast<float>(laser.range_max_m);
     } else {
-      const double noisy_m =
-          laser.range_noise_m > 0.0 ? range_m + laser.range_noise_m * noise(rng) : range_m;
+      const double noisy_m = QuantizedRange(
+          laser, laser.range_noise_m > 0.0 ? range_m + laser.range_noise_m * noise(rng) : range_m);
       reading = noisy_m > laser.range_min_m ? static_cast<float>(noisy_m) : nan;
     }
     scan->ranges_m[i] = reading;
@@ -222,7 +280,7 @@ void SimulateLaserScan(const World& world, const LaserOptions& laser, const Pose
 std::string LaserPresetName(LaserPreset preset) { return kPresets[static_cast<int>(preset)].name; }
 
 bool ParseLaserPreset(const std::string& name, LaserPreset* preset) {
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kPresetCount; ++i) {
     if (name != kPresets[i].name) continue;
     *preset = static_cast<LaserPreset>(i);
     return true;
@@ -264,6 +322,8 @@ bool SimulatorOptions::IsValid(std::string* why) const {
   if (StepsPerMessage(laser.rate_hz, step_rate_hz) == 0)
     return fail("the laser rate must divide step_rate_hz (e.g. 10 or 20 Hz at 100 Hz)");
   if (!non_negative(laser.range_noise_m)) return fail("range_noise_m must be >= 0");
+  if (!non_negative(laser.range_step_m) || laser.range_step_m > 1.0)
+    return fail("range_step_m must be in [0, 1] (metres; 0: no quantisation)");
   if (!probability(laser.dropout_probability) ||
       !probability(laser.spurious_max_range_probability) ||
       laser.dropout_probability + laser.spurious_max_range_probability > 1.0)
@@ -283,6 +343,20 @@ bool SimulatorOptions::IsValid(std::string* why) const {
     return fail("encoder_noise_fraction must be in [0, 1]");
   if (StepsPerMessage(odometry_rate_hz, step_rate_hz) == 0)
     return fail("the odometry rate must divide step_rate_hz (e.g. 20 Hz at 100 Hz)");
+  if (!std::isfinite(turn_gain_error) || turn_gain_error <= -1.0 || turn_gain_error > 1.0)
+    return fail("turn_gain_error must be in (-1, 1] (a fraction, +0.02 = +2 %)");
+  if (!std::isfinite(heading_drift_rad_per_m) || std::abs(heading_drift_rad_per_m) > 1.0)
+    return fail("heading_drift_rad_per_m must be in [-1, 1]");
+  if (!non_negative(heading_walk_rad_per_sqrt_m) || heading_walk_rad_per_sqrt_m > 1.0)
+    return fail("heading_walk_rad_per_sqrt_m must be in [0, 1]");
+  if (!non_negative(heading_bumps_per_100m) || heading_bumps_per_100m > 1000.0)
+    return fail("heading_bumps_per_100m must be in [0, 1000]");
+  if (!non_negative(heading_bump_rad) || heading_bump_rad > M_PI)
+    return fail("heading_bump_rad must be in [0, pi]");
+  if (!non_negative(scan_spacing_m) || scan_spacing_m > 1000.0)
+    return fail("scan_spacing_m must be in [0, 1000] (metres; 0: off)");
+  if (!non_negative(scan_angle_rad) || scan_angle_rad > 2.0 * M_PI)
+    return fail("scan_angle_rad must be in [0, 2 pi] (0: off)");
   for (double bias : {gyro_bias_radps, accel_bias_x_mps2, accel_bias_y_mps2})
     if (!std::isfinite(bias)) return fail("IMU biases must be finite");
   if (!non_negative(gyro_noise_radps) || !non_negative(accel_noise_mps2))
@@ -325,6 +399,23 @@ Status Simulate(const World& world, const Route& route, const SimulatorOptions& 
   log.params["robot_frontlaser_angular_offset"] = Format(laser.T_robot_laser.yaw);
   log.params["hslam_sim_seed"] = std::to_string(options.seed);
   log.params["hslam_sim_odometry_error"] = Format(options.odometry_error);
+  // Only what differs from the defaults, so that default runs keep their files.
+  const auto record_if = [&log](bool set, const char* name, double value) {
+    if (set) log.params[name] = Format(value);
+  };
+  record_if(laser.range_step_m > 0.0, "hslam_sim_range_step", laser.range_step_m);
+  record_if(options.turn_gain_error != 0.0, "hslam_sim_turn_gain_error", options.turn_gain_error);
+  record_if(options.heading_drift_rad_per_m != 0.0, "hslam_sim_heading_drift_deg_per_m",
+            options.heading_drift_rad_per_m / kDegree);
+  record_if(options.heading_walk_rad_per_sqrt_m > 0.0, "hslam_sim_heading_walk_deg_per_sqrt_m",
+            options.heading_walk_rad_per_sqrt_m / kDegree);
+  record_if(options.heading_bumps_per_100m > 0.0, "hslam_sim_heading_bumps_per_100m",
+            options.heading_bumps_per_100m);
+  record_if(options.heading_bumps_per_100m > 0.0, "hslam_sim_heading_bump_deg",
+            options.heading_bump_rad / kDegree);
+  record_if(options.scan_spacing_m > 0.0, "hslam_sim_scan_spacing", options.scan_spacing_m);
+  record_if(options.scan_angle_rad > 0.0, "hslam_sim_scan_angle_deg",
+            options.scan_angle_rad / kDegree);
 
   const LaserScan scan_template = EmptyLaserScan(laser);
 
@@ -335,6 +426,19 @@ Status Simulate(const World& world, const Route& route, const SimulatorOptions& 
   // each pair it draws, so a shared one would couple the streams.
   std::normal_distribution<double> encoder_gaussian(0.0, 1.0);
   std::normal_distribution<double> imu_gaussian(0.0, 1.0);
+  HeadingErrors heading_errors(options, StreamSeed(options.seed, 3), StreamSeed(options.seed, 4));
+  const bool add_heading_errors = heading_errors.enabled();
+  const bool thinning = options.scan_spacing_m > 0.0 || options.scan_angle_rad > 0.0;
+  // The scan is due once the true pose is far enough from the last recorded scan's.
+  const auto scan_due = [&](const Pose2& pose) {
+    if (!thinning || log.scans.empty()) return true;
+    const Pose2& last = result->groundtruth.back().pose;
+    return (options.scan_spacing_m > 0.0 &&
+            (pose.translation() - last.translation()).norm() >= options.scan_spacing_m) ||
+           (options.scan_angle_rad > 0.0 &&
+            std::abs(WrapAngle(pose.yaw - last.yaw)) >= options.scan_angle_rad);
+  };
+  OdometryReading last_odometry{options.start_time_s, route.start_pose, 0.0, 0.0};
 
   PursuitController controller(route, options);
   Pose2 true_pose = route.start_pose;
@@ -353,11 +457,17 @@ Status Simulate(const World& world, const Route& route, const SimulatorOptions& 
     const double time_s = options.start_time_s + step * dt_s;
     if (step % odometry_steps == 0) {
       const double period_s = odometry_steps * dt_s;
-      log.odometry.push_back({time_s, odom_pose, odom_ds_m / period_s, odom_dyaw_rad / period_s});
+      last_odometry = {time_s, odom_pose, odom_ds_m / period_s, odom_dyaw_rad / period_s};
+      if (!thinning) log.odometry.push_back(last_odometry);
       odom_ds_m = 0.0;
       odom_dyaw_rad = 0.0;
     }
-    if (step % laser_steps == 0) {
+    if (step % laser_steps == 0 && scan_due(true_pose)) {
+      if (thinning) {
+        log.odometry.push_back(last_odometry);
+        log.odometry.back().time_s = time_s;
+        log.odometry.back().pose = odom_pose;
+      }
       log.scans.push_back(scan_template);
       LaserScan& scan = log.scans.back();
       scan.time_s = time_s;
@@ -394,9 +504,13 @@ Status Simulate(const World& world, const Route& route, const SimulatorOptions& 
                                    noise * std::abs(left_m) * encoder_gaussian(encoder_rng);
     const double right_measured_m =
         right_m + noise * std::abs(right_m) * encoder_gaussian(encoder_rng);
-    IntegrateWheels(left_measured_m, right_measured_m, options.wheel_base_m, &odom_pose);
-    odom_ds_m += 0.5 * (left_measured_m + right_measured_m);
-    odom_dyaw_rad += (right_measured_m - left_measured_m) / options.wheel_base_m;
+    const double ds_measured_m = 0.5 * (left_measured_m + right_measured_m);
+    double dyaw_measured_rad = (right_measured_m - left_measured_m) / options.wheel_base_m;
+    if (add_heading_errors)
+      dyaw_measured_rad += heading_errors.Step(w_radps * dt_s, std::abs(v_mps) * dt_s);
+    IntegrateOdometry(ds_measured_m, dyaw_measured_rad, &odom_pose);
+    odom_ds_m += ds_measured_m;
+    odom_dyaw_rad += dyaw_measured_rad;
   }
   result->duration_s = step * dt_s;
   log.BuildEventStream();

@@ -14,10 +14,11 @@
 
 namespace hslam {
 
-// The laser range finders of SPEC §2.2.
-enum class LaserPreset { kSickLms200, kHokuyoUrg04lx, kHokuyoUtm30lx };
+// The laser range finders of SPEC §2.2, and the SICK LMS291 of the building suite's
+// 361-beam logs.
+enum class LaserPreset { kSickLms200, kHokuyoUrg04lx, kHokuyoUtm30lx, kSickLms291 };
 
-// "lms200", "urg04lx", "utm30lx".
+// "lms200", "urg04lx", "utm30lx", "lms291".
 std::string LaserPresetName(LaserPreset preset);
 // Parses a preset name (as LaserPresetName writes it); false on an unknown name.
 bool ParseLaserPreset(const std::string& name, LaserPreset* preset);
@@ -40,13 +41,20 @@ struct LaserOptions {
   double dropout_probability = 0.002;
   // Probability that a beam reports a spurious max-range reading despite a hit.
   double spurious_max_range_probability = 0.001;
+  // Hit ranges are rounded to the nearest multiple of this (after the noise; 0: off), as
+  // a laser that reports whole centimetres or, like the ACES log's, 5 cm steps. A rounded
+  // range above range_max_m is rounded down instead; max-range returns stay range_max_m.
+  double range_step_m = 0.0;
   // Mounting of the laser on the robot.
   Pose2 T_robot_laser;
 };
 
 // The documented parameters of a preset: LMS200 181 beams / 180 deg / 8 m / 10 Hz /
 // 0.01 m; URG-04LX 682 / 240 deg / 0.02-5.6 m / 10 Hz / 0.02 m; UTM-30LX 1081 / 270 deg /
-// 0.1-30 m / 20 Hz / 0.01 m (the real 40 Hz doubles the log size for little gain).
+// 0.1-30 m / 20 Hz / 0.01 m (the real 40 Hz doubles the log size for little gain);
+// LMS291 361 / 180 deg (0.5 deg steps) / 30 m / 5 Hz / 0.01 m (the LMS291 reaches 80 m on
+// bright targets, ~30 m on dark walls, and the building suite's 361-beam logs rarely
+// exceed 30 m; with 0.5 deg steps it interlaces scans, so a full scan comes at ~5 Hz).
 LaserOptions MakeLaserOptions(LaserPreset preset);
 
 // How the simulated robot drives and what its sensors report. Every field has a default.
@@ -86,6 +94,32 @@ struct SimulatorOptions {
   // Odometry messages per second; must divide step_rate_hz.
   double odometry_rate_hz = 20.0;
 
+  // Heading errors of the odometry on top of the wheel errors above, modelled like the
+  // building suite's synthesized odometry (data/buildings/README.md). Each step of true
+  // turn dtheta and true travel d (metres, |v| dt) adds to the reported turn
+  //   turn_gain_error * dtheta + heading_drift_rad_per_m * d + N(0, walk^2 * d) + bumps,
+  // so with exact wheels the reported turn is (1 + turn_gain_error) x the true one and
+  // the heading error grows by the drift per metre and a random walk of
+  // heading_walk_rad_per_sqrt_m per square-root metre. Bumps (a caster hitting a sill)
+  // come as a Poisson process in distance, heading_bumps_per_100m per 100 m, each a sudden
+  // heading error of +-heading_bump_rad (either sign, equally likely). The walk and the
+  // bumps draw from their own random streams: the other sensors do not change.
+  double turn_gain_error = 0.0;
+  double heading_drift_rad_per_m = 0.0;
+  double heading_walk_rad_per_sqrt_m = 0.0;
+  double heading_bumps_per_100m = 0.0;
+  double heading_bump_rad = 2.0 * M_PI / 180.0;
+
+  // Thinning, like the building suite's one scan about every metre or 10-20 degrees: a
+  // scan (due at the laser rate) is recorded only once the true pose has moved at least
+  // scan_spacing_m (straight-line distance) or turned at least scan_angle_rad since the
+  // last recorded scan; the first scan always is. 0 turns a criterion off; both 0 (the
+  // default) records every scan. While thinning, odometry is recorded only with the
+  // scans, one reading at each scan's time (its pose the scan's odometry pose, its
+  // velocities those of the last odometry period).
+  double scan_spacing_m = 0.0;
+  double scan_angle_rad = 0.0;
+
   // Whether to record IMU messages, one per step. The sample at step k holds the yaw rate
   // w_k commanded over [t_k, t_k + dt), accel_x = (v_k - v_{k-1}) / dt and the
   // centripetal accel_y = v_k * w_k, plus bias and noise: integrating the samples
@@ -109,6 +143,8 @@ struct SimulatorOptions {
 // What a run produced.
 struct SimulationResult {
   // Laser (with the odometry pose), odometry and IMU messages; the event stream is built.
+  // Log parameters (PARAM hslam_sim_*) record the seed, the error model and, when set,
+  // the range step, heading errors and thinning.
   SensorLog log;
   // The true robot pose at each laser scan's time stamp, one per scan.
   Trajectory groundtruth;

@@ -315,6 +315,158 @@ backend:
   scan_alignment: true
   # ... this many on each side.
   scan_alignment_window: 10
+  # Sequential edges from matching each keyframe against the submap of those before it.
+  local_match: true
+  # The local match searches this many standard deviations of the guesses' noise.
+  local_window_sigmas: 3.0
+  # Between disagreeing sources a match decides when it fits this much better (0..1).
+  local_decisive_share: 0.05
+  # The noise of each motion source, learned from the verified local matches.
+  evidence:
+    # Prior noise of every source: metres per sqrt(metre) of motion ...
+    prior_sigma_m: 0.05
+    # ... and radians per sqrt(metre).
+    prior_sigma_rad: 0.02
+    # A turn counts as this much path (metres per radian) ...
+    turn_metres_per_rad: 1.0
+    # ... and every step as at least this much (metres).
+    min_metres: 0.1
+    # The prior weighs as this many observations ...
+    prior_weight: 10.0
+    # ... and the learned noise forgets over this many.
+    horizon: 100.0
+    # One residual counts at most this many times the current variance.
+    residual_cap: 16.0
+    # Two estimates disagree beyond this squared Mahalanobis distance (3 dof).
+    outlier_chi2: 16.27
+    # Between disagreeing sources, one is preferred when its outlier rate is this lower.
+    outlier_rate_margin: 0.02
+  # The sequential edges' match against the submap of the keyframes before.
+  local:
+    # The submap holds the keyframes within this much path before the new one (metres) ...
+    submap_travel_m: 15.0
+    # ... at most this many of them.
+    max_submap_keyframes: 30
+    # Hits farther than this are not used (metres).
+    max_range_m: 30.0
+    # Submap cell size (metres).
+    resolution_m: 0.05
+    # The search covers at least this around the best guess (metres) ...
+    min_window_m: 0.15
+    # ... and this (radians).
+    min_window_rad: 0.03
+    # Neighbouring hits closer than this plus walls_gap_beams x range x beam step ...
+    walls_gap_m: 0.2
+    # ... are joined by a wall in the search grid ...
+    walls_gap_beams: 3.0
+    # ... if at most this far apart (metres).
+    walls_max_gap_m: 1.0
+    # Refused: the refined scan fits the submap's walls less well than this (0..1).
+    min_fit_share: 0.1
+    # Edge covariance: this * H^-1 of the refinement ...
+    covariance_scale: 10.0
+    # ... plus this sigma squared (metres) ...
+    floor_sigma_m: 0.01
+    # ... and this (radians) on the diagonal.
+    floor_sigma_rad: 0.002
+    # The correlative search (its window narrowed to the guesses' spread).
+    search:
+      # Translations searched: +- this around the estimate in x and y (metres).
+      linear_window_m: 1.0
+      # Rotations searched: +- this around the estimate's heading (radians).
+      angular_window_rad: 0.2
+      # Hits farther than this are not used (metres).
+      max_range_m: 30.0
+      # At most this many points are scored ...
+      max_points: 300
+      # ... and with fewer the match is refused.
+      min_points: 20
+      # Levels of the branch-and-bound tree (a root covers 2^(depth-1) cells a side).
+      branch_and_bound_depth: 5
+      # Matches scoring below this (mean cell probability, 0..1) are rejected.
+      min_score: 0.0
+    # Point-to-line ICP against the submap's walls, the guess as prior.
+    refinement:
+      # Hits farther than this are not used (metres).
+      max_range_m: 30.0
+      # A point's normal: fitted to its scan's hits within this of it (metres) ...
+      normal_span_m: 0.15
+      # ... neighbours farther apart than this plus wall_gap_beams x range x beam step ...
+      wall_gap_m: 0.2
+      # ... lie on another surface.
+      wall_gap_beams: 3.0
+      # A neighbourhood is a line when its minor scatter is at most this share of the major.
+      max_line_ratio: 0.1
+      # The reference points are hashed in cells of this size.
+      hash_cell_m: 0.25
+      # Correspondences: the nearest reference point within this (metres) ...
+      max_distance_m: 0.5
+      # ... shrinking to this over the iterations ...
+      min_distance_m: 0.15
+      # ... whose normal is within this of the point's (radians).
+      max_normal_angle_rad: 0.5
+      # Residuals above this get Huber weights (metres).
+      huber_m: 0.05
+      # Gauss-Newton iterations at most ...
+      max_iterations: 30
+      # ... stopping below this step (metres) ...
+      min_step_m: 1e-04
+      # ... and this (radians).
+      min_step_rad: 1e-05
+      # The residuals' standard deviation is never taken below this (metres).
+      min_sigma_m: 0.01
+  # Loop closure beyond the loop search's reach: the last metres against the old map.
+  drift:
+    # Search for closures at any drift the graph allows.
+    enabled: true
+    # Only where the drift bound to old keyframes exceeds this (metres) ...
+    min_reach_m: 2.0
+    # ... at most once per this much path (metres).
+    every_m: 3.0
+    # The chunk searched: the keyframes within this much path before the new one ...
+    chunk_travel_m: 20.0
+    # ... at most this many ...
+    max_chunk_keyframes: 40
+    # ... their hits up to this range (metres) ...
+    max_range_m: 20.0
+    # ... at most this many searched.
+    max_points: 400
+    # Old keyframes: at least this much graph path beyond it.
+    min_gap_m: 20.0
+    # The search grid's cell size (metres).
+    resolution_m: 0.2
+    # The search window's cap (metres).
+    max_window_m: 40.0
+    # Levels of the search tree.
+    branch_and_bound_depth: 7
+    # Beyond this heading window only the turns where the wall directions line up ...
+    rotation_window_rad: 0.05
+    # ... (correlation peaks of at least this share of the strongest) ...
+    min_rotation_peak: 0.3
+    # ... at most this many, are searched +- the window.
+    max_rotations: 8
+    # The best pose must score at least this ...
+    min_score: 0.25
+    # ... and every pose elsewhere at least this less ...
+    distinct_score: 0.03
+    # ... elsewhere: farther than this (metres) ...
+    distinct_m: 1.5
+    # ... or turned more than this (radians).
+    distinct_rad: 0.15
+    # Refused: fewer of the chunk's points than this share near old walls after ICP ...
+    min_inlier_fraction: 0.3
+    # ... or fewer than this many of its points found an old wall ...
+    min_correspondences: 100
+    # ... or ICP moved it farther than this from the search's pose (metres).
+    max_refinement_shift_m: 0.6
+    # A corridor: the position's variance along one direction exceeds the other's 1/this.
+    corridor_ratio: 0.05
+    # Edge covariance: this * H^-1 of the ICP ...
+    covariance_scale: 10.0
+    # ... plus this sigma squared (metres) ...
+    floor_sigma_m: 0.05
+    # ... and this (radians) on the diagonal.
+    floor_sigma_rad: 0.01
   # Loop-closure search: candidates near the estimate, verified against submaps.
   loop:
     # Candidates: keyframes the robot left at least this far of path ago (metres) ...

@@ -5,6 +5,9 @@ hslam_add_test_suite(backend_tests
   back_end_test.cpp
   hybrid_slam_test.cpp
   scan_alignment_test.cpp
+  point_line_icp_test.cpp
+  motion_evidence_test.cpp
+  drift_loop_search_test.cpp
   internal/linear_initial_guess_test.cpp
   internal/match_ridge_test.cpp
 )

@@ -102,6 +102,9 @@ std::vector<int> RunDrive(const BackEndOptions& options, BackEnd* back_end) {
   }
   EXPECT_TRUE(back_end->Finish().ok());
   EXPECT_LT(MeanError(back_end->poses(), drive.truth), 0.35) << options.optimize_spacing;
+  std::printf("spacing %.2f: %d loops (%d from the drift search), mean error %.3f m\n",
+              options.optimize_spacing, back_end->stats().loops_added,
+              back_end->stats().loops_drift, MeanError(back_end->poses(), drive.truth));
   return optimized_at;
 }
 

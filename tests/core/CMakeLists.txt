@@ -7,4 +7,6 @@ hslam_add_test_suite(core_tests
   shared_logs_test.cpp
   world_test.cpp
   simulator_test.cpp
+  simulator_error_models_test.cpp
+  random_world_test.cpp
 )

@@ -51,7 +51,8 @@ TEST(SimulatorOptionsTest, DefaultsAreValidAndPresetsMatchTheSpec) {
     double fov_deg, range_max_m;
   } presets[] = {{LaserPreset::kSickLms200, "lms200", 181, 180.0, 8.0},
                  {LaserPreset::kHokuyoUrg04lx, "urg04lx", 682, 240.0, 5.6},
-                 {LaserPreset::kHokuyoUtm30lx, "utm30lx", 1081, 270.0, 30.0}};
+                 {LaserPreset::kHokuyoUtm30lx, "utm30lx", 1081, 270.0, 30.0},
+                 {LaserPreset::kSickLms291, "lms291", 361, 180.0, 30.0}};
   for (const auto& expected : presets) {
     const LaserOptions laser = MakeLaserOptions(expected.preset);
     EXPECT_EQ(laser.beams, expected.beams);
@@ -66,7 +67,8 @@ TEST(SimulatorOptionsTest, DefaultsAreValidAndPresetsMatchTheSpec) {
     EXPECT_TRUE(options.IsValid(&why)) << expected.name << ": " << why;
   }
   LaserPreset parsed;
-  EXPECT_FALSE(ParseLaserPreset("lms291", &parsed));
+  EXPECT_FALSE(ParseLaserPreset("lms999", &parsed));
+  EXPECT_FALSE(ParseLaserPreset("", &parsed));
 }
 
 TEST(SimulatorOptionsTest, RejectsBadValues) {
@@ -91,6 +93,23 @@ TEST(SimulatorOptionsTest, RejectsBadValues) {
       {"3 Hz odometry", [](SimulatorOptions* o) { o->odometry_rate_hz = 3.0; }},
       {"negative gyro noise", [](SimulatorOptions* o) { o->gyro_noise_radps = -1.0; }},
       {"step rate 0", [](SimulatorOptions* o) { o->step_rate_hz = 0.0; }},
+      {"range step -0.05", [](SimulatorOptions* o) { o->laser.range_step_m = -0.05; }},
+      {"range step NaN", [](SimulatorOptions* o) { o->laser.range_step_m = std::nan(""); }},
+      {"range step 2", [](SimulatorOptions* o) { o->laser.range_step_m = 2.0; }},
+      {"turn gain -1", [](SimulatorOptions* o) { o->turn_gain_error = -1.0; }},
+      {"turn gain 1.5", [](SimulatorOptions* o) { o->turn_gain_error = 1.5; }},
+      {"drift NaN", [](SimulatorOptions* o) { o->heading_drift_rad_per_m = std::nan(""); }},
+      {"drift 2 rad/m", [](SimulatorOptions* o) { o->heading_drift_rad_per_m = -2.0; }},
+      {"negative walk", [](SimulatorOptions* o) { o->heading_walk_rad_per_sqrt_m = -0.01; }},
+      {"negative bump rate", [](SimulatorOptions* o) { o->heading_bumps_per_100m = -1.0; }},
+      {"bump rate inf", [](SimulatorOptions* o) { o->heading_bumps_per_100m = INFINITY; }},
+      {"negative bump", [](SimulatorOptions* o) { o->heading_bump_rad = -0.1; }},
+      {"bump 4 rad", [](SimulatorOptions* o) { o->heading_bump_rad = 4.0; }},
+      {"negative spacing", [](SimulatorOptions* o) { o->scan_spacing_m = -1.0; }},
+      {"spacing NaN", [](SimulatorOptions* o) { o->scan_spacing_m = std::nan(""); }},
+      {"negative scan angle", [](SimulatorOptions* o) { o->scan_angle_rad = -0.1; }},
+      {"scan angle 7 rad", [](SimulatorOptions* o) { o->scan_angle_rad = 7.0; }},
+      {"3 Hz laser", [](SimulatorOptions* o) { o->laser.rate_hz = 3.0; }},
   };
   for (const auto& [label, mutate] : cases) {
     SimulatorOptions options;

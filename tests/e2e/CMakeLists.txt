@@ -7,6 +7,8 @@ hslam_add_test_suite(e2e_tests
   psm_accuracy_test.cpp
   frontend_accuracy_test.cpp
   hybrid_accuracy_test.cpp
+  building_suite_accuracy_test.cpp
+  random_world_accuracy_test.cpp
   localization_accuracy_test.cpp
   interrupt_test.cpp
   hostile_input_test.cpp

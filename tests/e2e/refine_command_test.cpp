@@ -143,7 +143,9 @@ TEST_F(RefineCommandTest, WithoutLoopSearchKeepsTheEarlierPoses) {
   std::string out, err;
   const std::string refined = dir_->File("no_loops");
   ASSERT_EQ(RunHslam("refine " + Run() + " --log " + Log() +
-                         " --quiet --set backend.loop.max_candidates=0 --out " + refined,
+                         " --quiet --set backend.loop.max_candidates=0 --set "
+                         "backend.drift.enabled=false --out " +
+                         refined,
                      &out, &err),
             0)
       << err;
