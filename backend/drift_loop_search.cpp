@@ -167,7 +167,7 @@ std::optional<LoopClosure> DriftLoopSearch::Search(
   const Pose2 T_current_world = pose.Inverse();
   chunk_.clear();
   points_.clear();
-  std::unordered_set<std::int64_t> cells;
+  std::unordered_set<std::uint64_t> cells;
   std::vector<Eigen::Vector2d> hits;
   for (int k = current, used = 0; k >= 0 && used < options_.max_chunk_keyframes; --k, ++used) {
     if (now - keyframes[k].travelled_m > options_.chunk_travel_m) break;
@@ -182,7 +182,9 @@ std::optional<LoopClosure> DriftLoopSearch::Search(
       chunk_.normals.emplace_back(c * n.x() - s * n.y(), s * n.x() + c * n.y());
       const auto cx = static_cast<std::int64_t>(std::floor(p.x() / options_.resolution_m));
       const auto cy = static_cast<std::int64_t>(std::floor(p.y() / options_.resolution_m));
-      if (cells.insert((cx << 32) ^ (cy & 0xffffffff)).second) hits.push_back(p);
+      const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
+                                static_cast<std::uint32_t>(cy);
+      if (cells.insert(key).second) hits.push_back(p);
     }
   }
   const std::size_t stride = (hits.size() + options_.max_points - 1) / options_.max_points;

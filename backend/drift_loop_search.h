@@ -2,6 +2,7 @@
 #define HSLAM_BACKEND_DRIFT_LOOP_SEARCH_H_
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
