@@ -353,9 +353,10 @@ void Schema::AddPointLineIcp(backend::PointLineIcpOptions* o) {
   Number("max_range_m", &o->max_range_m, "Hits farther than this are not used (metres).");
   Number("normal_span_m", &o->normal_span_m,
          "A point's normal: fitted to its scan's hits within this of it (metres) ...");
-  Number("wall_gap_m", &o->wall_gap_m,
-         "... neighbours farther apart than this plus wall_gap_beams x range x beam step ...");
-  Number("wall_gap_beams", &o->wall_gap_beams, "... lie on another surface.");
+  Number("walls_gap_m", &o->walls.gap_m,
+         "... neighbours farther apart than this plus walls_gap_beams x range x beam step ...");
+  Number("walls_gap_beams", &o->walls.gap_beams, "... (at most walls_max_gap_m) ...");
+  Number("walls_max_gap_m", &o->walls.max_gap_m, "... lie on another surface.");
   Number("max_line_ratio", &o->max_line_ratio,
          "A neighbourhood is a line when its minor scatter is at most this share of the major.");
   Number("hash_cell_m", &o->hash_cell_m, "The reference points are hashed in cells of this size.");

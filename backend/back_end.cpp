@@ -9,6 +9,8 @@
 #include <limits>
 #include <queue>
 
+#include "frontend/motion_fusion.h"
+
 namespace hslam::backend {
 namespace {
 
@@ -77,16 +79,6 @@ double BackEnd::travelled_since_closure_m() const {
   return keyframes_.empty() ? 0.0 : keyframes_.back().travelled_m - last_closure_travel_m_;
 }
 
-namespace {
-
-// The squared Mahalanobis distance between two motions of the given summed covariance.
-double Chi2(const Pose2& a, const Pose2& b, const Eigen::Matrix3d& covariance) {
-  const Eigen::Vector3d difference(a.x - b.x, a.y - b.y, WrapAngle(a.yaw - b.yaw));
-  return difference.dot(covariance.ldlt().solve(difference));
-}
-
-}  // namespace
-
 PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence::Guesses& sources) {
   PoseGraphEdge edge;
   edge.from = keyframes_.back().id;
@@ -127,8 +119,9 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
       if (!match.ok) continue;
       // A match away from its hypothesis must fit clearly better than the hypothesis: the
       // sources' noise is learned where they are right, and their failures are not Gaussian.
-      if (Chi2(match.T_previous_current, hypothesis.motion,
-               hypothesis.covariance + match.map_covariance) > options_.evidence.outlier_chi2 &&
+      if (MotionChi2(match.T_previous_current, hypothesis.motion,
+                     hypothesis.covariance + match.map_covariance) >
+              options_.evidence.outlier_chi2 &&
           match.fit_share < match.seed_fit_share + options_.local_decisive_share) {
         ++stats_.sequential_local_refused;
         continue;
@@ -143,8 +136,8 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
   double runner_up_share = 0.0;
   if (best)
     for (const LocalScanMatch& match : matches)
-      if (Chi2(match.T_previous_current, best->T_previous_current,
-               match.map_covariance + best->map_covariance) > options_.evidence.outlier_chi2)
+      if (MotionChi2(match.T_previous_current, best->T_previous_current,
+                     match.map_covariance + best->map_covariance) > options_.evidence.outlier_chi2)
         runner_up_share = std::max(runner_up_share, match.fit_share);
   // Sources that agree: the best match, from their fusion.
   if (best && agree) {
@@ -174,20 +167,14 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
     if (best) {
       // The match where the walls say something, that source where they do not (a
       // corridor's axis) — when the two agree there.
-      if (Chi2(best->T_previous_current, chosen.motion, chosen.covariance + best->map_covariance) <=
-          options_.evidence.outlier_chi2) {
+      if (MotionChi2(best->T_previous_current, chosen.motion,
+                     chosen.covariance + best->map_covariance) <= options_.evidence.outlier_chi2) {
         ++stats_.sequential_local_matches;
         const Eigen::Matrix3d match_information = best->map_covariance.inverse();
         const Eigen::Matrix3d source_information = chosen.covariance.inverse();
-        const Eigen::Vector3d from_match(best->T_previous_current.x, best->T_previous_current.y,
-                                         0.0);
-        const Eigen::Vector3d from_source(
-            chosen.motion.x, chosen.motion.y,
-            WrapAngle(chosen.motion.yaw - best->T_previous_current.yaw));
         const Eigen::Matrix3d information = match_information + source_information;
-        const Eigen::Vector3d motion = information.ldlt().solve(match_information * from_match +
-                                                                source_information * from_source);
-        edge.T_from_to = Pose2(motion.x(), motion.y(), best->T_previous_current.yaw + motion.z());
+        edge.T_from_to = frontend::FuseMotions(best->T_previous_current, match_information,
+                                               chosen.motion, source_information);
         edge.information = 0.5 * (information + information.transpose());
         return edge;
       }

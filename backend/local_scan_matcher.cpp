@@ -100,8 +100,11 @@ bool LocalScanMatcher::Prepare(const std::vector<Keyframe>& keyframes,
       box_hi = box_hi.cwiseMax(q);
     }
   }
+  // A metre beyond the translation window (kBoxMarginM) for what the turns move; points
+  // farther out read the grid's outside value.
+  constexpr double kBoxMarginM = 1.0;
   const double pad =
-      std::clamp(window_m, options_.min_window_m, options_.search.linear_window_m) + 1.0;
+      std::clamp(window_m, options_.min_window_m, options_.search.linear_window_m) + kBoxMarginM;
   const mapping::CellBox box{submap_.WorldToCell(box_lo.array() - pad),
                              submap_.WorldToCell(box_hi.array() + pad)};
   if (correlation_.Build(submap_, box, options_.search) == 0) return false;
@@ -124,8 +127,6 @@ LocalScanMatch LocalScanMatcher::Match(const Pose2& seed, double window_m, doubl
 
   // With the seed as prior: where the submap leaves a direction open, the seed decides.
   const PointLineIcpResult fine = icp_.Align(*scan_points_, coarse.pose, seed, prior_information);
-  result.score = coarse.score;
-  result.inlier_share = fine.inlier_share;
   result.fit_share = icp_.Evaluate(*scan_points_, fine.pose).fit_share;
   result.seed_fit_share = icp_.Evaluate(*scan_points_, seed).fit_share;
   result.T_previous_current = fine.pose;

@@ -60,8 +60,6 @@ struct LocalScanMatch {
   Pose2 T_previous_current;
   Eigen::Matrix3d map_covariance = Eigen::Matrix3d::Identity();
   Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
-  double score = 0.0;
-  double inlier_share = 0.0;
   // How many points fit how closely at the result and at the seed (PointLineFit::fit_share).
   double fit_share = 0.0;
   double seed_fit_share = 0.0;

@@ -17,6 +17,11 @@ Eigen::Vector3d Relative(const Pose2& pose, double reference_yaw) {
 
 }  // namespace
 
+double MotionChi2(const Pose2& a, const Pose2& b, const Eigen::Matrix3d& covariance) {
+  const Eigen::Vector3d difference(a.x - b.x, a.y - b.y, WrapAngle(a.yaw - b.yaw));
+  return difference.dot(covariance.ldlt().solve(difference));
+}
+
 const char* MotionSourceLabel(MotionSource source) {
   switch (source) {
     case MotionSource::kTrack:

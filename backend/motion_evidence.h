@@ -53,6 +53,9 @@ struct MotionEstimate {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
 };
 
+// The squared Mahalanobis distance between two motions, in the sum of their covariances.
+double MotionChi2(const Pose2& a, const Pose2& b, const Eigen::Matrix3d& covariance);
+
 class MotionEvidence {
  public:
   using Guesses = std::array<std::optional<Pose2>, kMotionSources>;

@@ -14,8 +14,9 @@ bool PointLineIcpOptions::IsValid(std::string* why) const {
     if (why != nullptr) *why = reason;
     return false;
   };
-  if (!(max_range_m > 0.0 && normal_span_m > 0.0 && wall_gap_m > 0.0 && wall_gap_beams >= 0.0))
-    return fail("max_range_m, normal_span_m, wall_gap_m must be > 0, wall_gap_beams >= 0");
+  if (!(max_range_m > 0.0 && normal_span_m > 0.0 && walls.gap_m > 0.0 && walls.gap_beams >= 0.0 &&
+        walls.max_gap_m > 0.0))
+    return fail("max_range_m, normal_span_m, the wall gaps must be > 0, gap_beams >= 0");
   if (!(max_line_ratio > 0.0 && max_line_ratio < 1.0)) return fail("max_line_ratio in (0, 1)");
   if (!(hash_cell_m > 0.0)) return fail("hash_cell_m must be > 0");
   if (!(min_distance_m > 0.0 && max_distance_m >= min_distance_m))
@@ -59,9 +60,7 @@ void PointLineIcp::Extract(const LaserScan& scan, const Pose2& T_frame_robot,
     const Eigen::Vector2d p = T_frame_laser * Eigen::Vector2d(r * std::cos(b), r * std::sin(b));
     if (previous_hit) {
       const Hit& last = hits.back();
-      const double gap =
-          options_.wall_gap_m + options_.wall_gap_beams * std::min(r, last.range) * step;
-      if ((p - last.p).norm() > gap) ++segment;
+      if ((p - last.p).norm() > options_.walls.Limit(std::min(r, last.range), step)) ++segment;
     } else {
       ++segment;
     }

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "backend/scan_walls.h"
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 
@@ -32,11 +33,10 @@ struct PointLineIcpOptions {
   // Hits farther than this from the laser are not used (metres).
   double max_range_m = 30.0;
   // A point's normal is fitted to the hits of its scan within this distance of it (metres),
-  // at least one on each side; neighbours farther apart than wall_gap_m + wall_gap_beams ·
-  // range · beam spacing belong to another surface.
+  // at least one on each side, of one wall (`walls`; no cap on the gap: a 1° laser's hits
+  // on a wall 30 m off lie 1.8 m apart).
   double normal_span_m = 0.15;
-  double wall_gap_m = 0.2;
-  double wall_gap_beams = 3.0;
+  WallGapOptions walls{0.2, 3.0, 100.0};
   // A neighbourhood is a line when its scatter's minor eigenvalue is at most this share of
   // the major one.
   double max_line_ratio = 0.1;

@@ -391,10 +391,12 @@ backend:
       max_range_m: 30.0
       # A point's normal: fitted to its scan's hits within this of it (metres) ...
       normal_span_m: 0.15
-      # ... neighbours farther apart than this plus wall_gap_beams x range x beam step ...
-      wall_gap_m: 0.2
+      # ... neighbours farther apart than this plus walls_gap_beams x range x beam step ...
+      walls_gap_m: 0.2
+      # ... (at most walls_max_gap_m) ...
+      walls_gap_beams: 3.0
       # ... lie on another surface.
-      wall_gap_beams: 3.0
+      walls_max_gap_m: 100.0
       # A neighbourhood is a line when its minor scatter is at most this share of the major.
       max_line_ratio: 0.1
       # The reference points are hashed in cells of this size.

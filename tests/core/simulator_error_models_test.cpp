@@ -8,31 +8,13 @@
 #include <vector>
 
 #include "core/simulator.h"
+#include "tests/core/simulation_helpers.h"
 #include "tests/testing/test_support.h"
 
 namespace hslam {
 namespace {
 
 constexpr double kDegree = M_PI / 180.0;
-
-SimulatorOptions NoiseFree() {
-  SimulatorOptions options;
-  options.laser.range_noise_m = 0.0;
-  options.laser.dropout_probability = 0.0;
-  options.laser.spurious_max_range_probability = 0.0;
-  options.odometry_error = 0.0;
-  options.encoder_noise_fraction = 0.0;
-  return options;
-}
-
-SimulationResult SimulateBuiltin(const std::string& world_name, const SimulatorOptions& options) {
-  BuiltinWorld world;
-  EXPECT_TRUE(MakeBuiltinWorld(world_name, &world).ok());
-  SimulationResult result;
-  const Status status = Simulate(world, options, &result);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return result;
-}
 
 // The odometry's heading minus the true heading at each scan, both unwrapped.
 std::vector<double> HeadingErrors(const SimulationResult& result) {

@@ -8,29 +8,11 @@
 #include <string>
 #include <vector>
 
+#include "tests/core/simulation_helpers.h"
 #include "tests/testing/test_support.h"
 
 namespace hslam {
 namespace {
-
-SimulatorOptions NoiseFree() {
-  SimulatorOptions options;
-  options.laser.range_noise_m = 0.0;
-  options.laser.dropout_probability = 0.0;
-  options.laser.spurious_max_range_probability = 0.0;
-  options.odometry_error = 0.0;
-  options.encoder_noise_fraction = 0.0;
-  return options;
-}
-
-SimulationResult SimulateBuiltin(const std::string& world_name, const SimulatorOptions& options) {
-  BuiltinWorld world;
-  EXPECT_TRUE(MakeBuiltinWorld(world_name, &world).ok());
-  SimulationResult result;
-  const Status status = Simulate(world, options, &result);
-  EXPECT_TRUE(status.ok()) << status.message();
-  return result;
-}
 
 // The heading change summed over consecutive samples: a yaw that does not wrap.
 std::vector<double> Unwrapped(const std::vector<double>& yaws) {
