@@ -155,6 +155,7 @@ class Schema {
   void AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o);
   void AddOdometryCalibration(frontend::OdometryCalibrationOptions* c);
   void AddLikelihoodField(mapping::LikelihoodFieldOptions* o);
+  void AddLearnedMotionNoise(frontend::LearnedMotionNoiseOptions* o);
 
   std::vector<std::string> prefix_;
   std::vector<Field> fields_;
@@ -302,6 +303,21 @@ void Schema::AddOdometryMotionModel(frontend::OdometryMotionModelOptions* o) {
          "Motions shorter than this (metres) have no direction: the whole turn is rot2.");
 }
 
+void Schema::AddLearnedMotionNoise(frontend::LearnedMotionNoiseOptions* o) {
+  Number("prior_sigma_m", &o->prior_sigma_m,
+         "Prior noise: metres per sqrt(metre) of motion (a random walk) ...");
+  Number("prior_sigma_rad", &o->prior_sigma_rad, "... and radians per sqrt(metre).");
+  Number("turn_metres_per_rad", &o->turn_metres_per_rad,
+         "A turn counts as this much path (metres per radian) ...");
+  Number("min_metres", &o->min_metres, "... and every step as at least this much (metres).");
+  Number("prior_weight", &o->prior_weight, "The prior weighs as this many observations ...");
+  Number("horizon", &o->horizon, "... and the learned noise forgets over this many.");
+  Number("residual_cap", &o->residual_cap,
+         "One residual counts at most this many times the current variance.");
+  Number("outlier_chi2", &o->outlier_chi2,
+         "A residual beyond this squared Mahalanobis distance (3 dof) is an outlier.");
+}
+
 void Schema::AddScanToMapMatcher(frontend::ScanToMapMatcherOptions* o) {
   Integer("max_points", &o->max_points,
           "At most this many end points of a scan are used (evenly spread over the hits).");
@@ -435,18 +451,7 @@ void Schema::AddBackEnd(backend::HybridSlamOptions* hybrid) {
          "Between disagreeing sources a match decides when it fits this much better (0..1).");
   Begin("evidence", "The noise of each motion source, learned from the verified local matches.");
   backend::MotionEvidenceOptions* e = &o->evidence;
-  Number("prior_sigma_m", &e->prior_sigma_m,
-         "Prior noise of every source: metres per sqrt(metre) of motion ...");
-  Number("prior_sigma_rad", &e->prior_sigma_rad, "... and radians per sqrt(metre).");
-  Number("turn_metres_per_rad", &e->turn_metres_per_rad,
-         "A turn counts as this much path (metres per radian) ...");
-  Number("min_metres", &e->min_metres, "... and every step as at least this much (metres).");
-  Number("prior_weight", &e->prior_weight, "The prior weighs as this many observations ...");
-  Number("horizon", &e->horizon, "... and the learned noise forgets over this many.");
-  Number("residual_cap", &e->residual_cap,
-         "One residual counts at most this many times the current variance.");
-  Number("outlier_chi2", &e->outlier_chi2,
-         "Two estimates disagree beyond this squared Mahalanobis distance (3 dof).");
+  AddLearnedMotionNoise(&e->noise);
   Number("outlier_rate_margin", &e->outlier_rate_margin,
          "Between disagreeing sources, one is preferred when its outlier rate is this lower.");
   End();

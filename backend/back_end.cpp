@@ -119,9 +119,9 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
       if (!match.ok) continue;
       // A match away from its hypothesis must fit clearly better than the hypothesis: the
       // sources' noise is learned where they are right, and their failures are not Gaussian.
-      if (MotionChi2(match.T_previous_current, hypothesis.motion,
-                     hypothesis.covariance + match.map_covariance) >
-              options_.evidence.outlier_chi2 &&
+      if (frontend::MotionChi2(match.T_previous_current, hypothesis.motion,
+                               hypothesis.covariance + match.map_covariance) >
+              options_.evidence.noise.outlier_chi2 &&
           match.fit_share < match.seed_fit_share + options_.local_decisive_share) {
         ++stats_.sequential_local_refused;
         continue;
@@ -136,8 +136,9 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
   double runner_up_share = 0.0;
   if (best)
     for (const LocalScanMatch& match : matches)
-      if (MotionChi2(match.T_previous_current, best->T_previous_current,
-                     match.map_covariance + best->map_covariance) > options_.evidence.outlier_chi2)
+      if (frontend::MotionChi2(match.T_previous_current, best->T_previous_current,
+                               match.map_covariance + best->map_covariance) >
+          options_.evidence.noise.outlier_chi2)
         runner_up_share = std::max(runner_up_share, match.fit_share);
   // Sources that agree: the best match, from their fusion.
   if (best && agree) {
@@ -167,8 +168,9 @@ PoseGraphEdge BackEnd::EvidenceEdge(const LaserScan& scan, const MotionEvidence:
     if (best) {
       // The match where the walls say something, that source where they do not (a
       // corridor's axis) — when the two agree there.
-      if (MotionChi2(best->T_previous_current, chosen.motion,
-                     chosen.covariance + best->map_covariance) <= options_.evidence.outlier_chi2) {
+      if (frontend::MotionChi2(best->T_previous_current, chosen.motion,
+                               chosen.covariance + best->map_covariance) <=
+          options_.evidence.noise.outlier_chi2) {
         ++stats_.sequential_local_matches;
         const Eigen::Matrix3d match_information = best->map_covariance.inverse();
         const Eigen::Matrix3d source_information = chosen.covariance.inverse();

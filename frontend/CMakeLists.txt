@@ -5,6 +5,7 @@ add_library(hslam_frontend
   odometry_calibration.cpp
   laser_odometry.cpp
   motion_fusion.cpp
+  learned_motion_noise.cpp
   motion_model.cpp
   fused_prediction.cpp
   particle_set.cpp

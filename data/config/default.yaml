@@ -323,7 +323,7 @@ backend:
   local_decisive_share: 0.05
   # The noise of each motion source, learned from the verified local matches.
   evidence:
-    # Prior noise of every source: metres per sqrt(metre) of motion ...
+    # Prior noise: metres per sqrt(metre) of motion (a random walk) ...
     prior_sigma_m: 0.05
     # ... and radians per sqrt(metre).
     prior_sigma_rad: 0.02
@@ -337,7 +337,7 @@ backend:
     horizon: 100.0
     # One residual counts at most this many times the current variance.
     residual_cap: 16.0
-    # Two estimates disagree beyond this squared Mahalanobis distance (3 dof).
+    # A residual beyond this squared Mahalanobis distance (3 dof) is an outlier.
     outlier_chi2: 16.27
     # Between disagreeing sources, one is preferred when its outlier rate is this lower.
     outlier_rate_margin: 0.02

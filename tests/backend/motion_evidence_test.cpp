@@ -74,7 +74,7 @@ TEST(MotionEvidenceTest, InvalidOptionsAreRefused) {
   MotionEvidenceOptions options;
   std::string why;
   EXPECT_TRUE(options.IsValid(&why));
-  options.horizon = 1.0;  // below the prior's weight
+  options.noise.horizon = 1.0;  // below the prior's weight
   EXPECT_FALSE(options.IsValid(&why));
   EXPECT_FALSE(why.empty());
 }

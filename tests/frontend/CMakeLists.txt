@@ -8,5 +8,6 @@ hslam_add_test_suite(frontend_tests
   particle_set_test.cpp
   scan_to_map_matcher_test.cpp
   fastslam_test.cpp
+  learned_motion_noise_test.cpp
   monte_carlo_localization_test.cpp
 )
