@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <unordered_set>
 
+#include "core/log_replay.h"
 #include "core/resource_usage.h"
 #include "frontend/fastslam_runner.h"
 
@@ -100,20 +103,24 @@ namespace {
 // Below this motion (metres, radians) since the last keyframe the last scan adds nothing.
 constexpr double kFinalKeyframeMinMotion = 0.05;
 
-// The hook's state: keyframe selection, feedback, and each scan's place relative to its
-// keyframe.
-class Pipeline {
+}  // namespace
+
+// The pipeline's state after the filter took a scan: keyframe selection, feedback, and
+// each scan's place relative to its keyframe.
+class HybridSlamPipeline {
  public:
   // imu-velocity has no laser track: its track is the IMU's dead reckoning, which only
   // seeds the filter, so the filter's own motion is used there whatever the option says
   // (the simulated office with an IMU: ATE 0.17 m from the track, 0.10 from the filter).
-  Pipeline(const HybridSlamOptions& options, HybridSlamRun* run)
+  HybridSlamPipeline(const HybridSlamOptions& options, HybridSlamRun* run)
       : options_(options),
         run_(run),
         use_track_(options.sequential_source == HybridSlamOptions::SequentialSource::kTrack &&
                    options.filter.motion != frontend::MotionSource::kImuVelocity) {}
 
-  Status AfterScan(int scan_number, const LaserScan& scan, const frontend::FastSlamInput& input) {
+  // `pose`, when given, gets the scan's front-end pose in the graph's frame.
+  Status AfterScan(int scan_number, const LaserScan& scan, const frontend::FastSlamInput& input,
+                   Pose2* pose_out) {
     frontend::FastSlam& filter = *run_->filter;
     BackEnd& back_end = *run_->back_end;
     const bool updated = filter.stats().updates != updates_seen_ || scan_number == 0;
@@ -159,6 +166,7 @@ class Pipeline {
     const Pose2 now = update_pose_ * (update_track_.Inverse() * input.track);
     relative_.push_back(use_track_ ? keyframe_track_.Inverse() * input.track
                                    : keyframe_pose_.Inverse() * now);
+    if (pose_out != nullptr) *pose_out = now;
     return Status::Ok();
   }
 
@@ -232,39 +240,67 @@ class Pipeline {
   Pose2 last_track_;
 };
 
-}  // namespace
+HybridSlam::HybridSlam(const HybridSlamOptions& options) : options_(options) {
+  if (std::string why; !options_.IsValid(&why)) {
+    std::fprintf(stderr, "HybridSlam: invalid options: %s\n", why.c_str());
+    std::abort();
+  }
+  run_.filter = std::make_unique<frontend::FastSlam>(options_.filter);
+  run_.back_end = std::make_unique<BackEnd>(options_.back_end);
+  front_end_ = std::make_unique<frontend::FrontEnd>(options_.laser_odometry, run_.filter.get());
+  pipeline_ = std::make_unique<HybridSlamPipeline>(options_, &run_);
+}
+
+HybridSlam::~HybridSlam() = default;
+
+void HybridSlam::AddOdometry(const OdometryReading& reading) { front_end_->AddOdometry(reading); }
+
+void HybridSlam::AddImu(const ImuReading& reading) { front_end_->AddImu(reading); }
+
+Status HybridSlam::AddScan(const LaserScan& scan, Pose2* pose) {
+  const frontend::FastSlamInput& input = front_end_->AddScan(scan);
+  return pipeline_->AfterScan(scans_++, scan, input, pose);
+}
+
+Status HybridSlam::Finish(const std::vector<const LaserScan*>& scans) {
+  const Stopwatch finish;
+  run_.track = front_end_->track_stats();
+  if (Status s = pipeline_->AddFinalKeyframe(); !s.ok()) return s;
+  if (Status s = run_.back_end->Finish(); !s.ok()) return s;
+  run_.trajectory = pipeline_->Place();
+  if (options_.alignment.enabled) {
+    std::vector<const LaserScan*> placed = scans;
+    placed.resize(std::min(placed.size(), run_.trajectory.size()));
+    AlignScansToNeighbours(placed, options_.alignment, &run_.trajectory, &run_.alignment);
+  }
+  run_.finish_time_s = finish.ElapsedSeconds();
+  return Status::Ok();
+}
 
 Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
                      const std::atomic<bool>* stop,
                      const std::function<void(int done, int total)>* progress) {
   if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(why);
-  run->filter = std::make_unique<frontend::FastSlam>(options.filter);
-  run->back_end = std::make_unique<BackEnd>(options.back_end);
-  run->trajectory.clear();
-  run->scan_ms.clear();
-  run->reanchors = 0;
-  run->reanchor_time_s = 0.0;
-  run->finish_time_s = 0.0;
-  run->alignment = ScanAlignmentStats{};
-  Pipeline pipeline(options, run);
-  const frontend::AfterScanHook hook = [&pipeline](int scan_number, const LaserScan& scan,
-                                                   const frontend::FastSlamInput& input) {
-    return pipeline.AfterScan(scan_number, scan, input);
-  };
-  if (Status s = frontend::RunFastSlam(log, options.laser_odometry, run->filter.get(),
-                                       &run->scan_ms, stop, progress, &hook, &run->track);
-      !s.ok())
-    return s;
-  const Stopwatch finish;
-  if (Status s = pipeline.AddFinalKeyframe(); !s.ok()) return s;
-  if (Status s = run->back_end->Finish(); !s.ok()) return s;
-  run->trajectory = pipeline.Place();
-  if (options.alignment.enabled) {
-    std::vector<const LaserScan*> scans = log.ScansOf();
-    scans.resize(std::min(scans.size(), run->trajectory.size()));
-    AlignScansToNeighbours(scans, options.alignment, &run->trajectory, &run->alignment);
-  }
-  run->finish_time_s = finish.ElapsedSeconds();
+  if (Status s = frontend::CheckInputs(log, options.filter.motion); !s.ok()) return s;
+  HybridSlam slam(options);
+  // The replay's sink: the pipeline, timed per scan (front end and back end together).
+  struct Sink {
+    HybridSlam& slam;
+    std::vector<double> scan_ms;
+    void AddOdometry(const OdometryReading& reading) { slam.AddOdometry(reading); }
+    void AddImu(const ImuReading& reading) { slam.AddImu(reading); }
+    Status AddScan(const LaserScan& scan) {
+      const Stopwatch stopwatch;
+      const Status status = slam.AddScan(scan);
+      scan_ms.push_back(stopwatch.ElapsedMs());
+      return status;
+    }
+  } sink{slam, {}};
+  sink.scan_ms.reserve(log.scans.size());
+  if (Status s = ReplayLog(log, stop, progress, sink); !s.ok()) return s;
+  if (Status s = slam.Finish(log.ScansOf()); !s.ok()) return s;
+  *run = std::move(slam.run());
+  run->scan_ms = std::move(sink.scan_ms);
   return Status::Ok();
 }
 

@@ -14,6 +14,7 @@
 #include "core/status.h"
 #include "core/trajectory_io.h"
 #include "frontend/fastslam.h"
+#include "frontend/front_end.h"
 #include "frontend/laser_odometry.h"
 #include "mapping/occupancy_grid.h"
 
@@ -83,9 +84,43 @@ struct HybridSlamRun {
   double reanchor_time_s = 0.0;
 };
 
-// Runs the pipeline over every front-laser scan of `log` (see frontend::RunFastSlam for the
-// inputs each motion source needs; a log lacking them is InvalidInput). Stops early, with
-// the scans so far, when `stop` becomes true; `progress` as in RunFastSlam.
+class HybridSlamPipeline;
+
+// The pipeline as a stream: messages in time order in (see frontend::FrontEnd for what
+// each motion source uses), the current pose estimate of each scan out, and Finish() to
+// close the run. Keyframes keep pointers to their scans: every scan given to AddScan must
+// outlive this object.
+class HybridSlam {
+ public:
+  // The options must be valid (HybridSlamOptions::IsValid); invalid options abort.
+  explicit HybridSlam(const HybridSlamOptions& options);
+  ~HybridSlam();
+  HybridSlam(const HybridSlam&) = delete;
+  HybridSlam& operator=(const HybridSlam&) = delete;
+
+  void AddOdometry(const OdometryReading& reading);
+  void AddImu(const ImuReading& reading);
+  // Takes the next front-laser scan; `pose`, when given, gets the scan's pose as now
+  // estimated (the front end's, in the graph's frame). A back-end failure ends the run.
+  Status AddScan(const LaserScan& scan, Pose2* pose = nullptr);
+  // Closes the run: the last scan as a keyframe, the last optimisation, every scan placed
+  // from its corrected keyframes, and the alignment pass over `scans` (every scan given
+  // to AddScan, in order). Call once; then run() holds the results.
+  Status Finish(const std::vector<const LaserScan*>& scans);
+
+  HybridSlamRun& run() { return run_; }
+
+ private:
+  const HybridSlamOptions options_;
+  HybridSlamRun run_;
+  std::unique_ptr<frontend::FrontEnd> front_end_;
+  std::unique_ptr<HybridSlamPipeline> pipeline_;
+  int scans_ = 0;
+};
+
+// Runs the pipeline over every front-laser scan of `log` (a log lacking what the motion
+// source needs is InvalidInput). Stops early, with the scans so far, when `stop` becomes
+// true; `progress` as in frontend::RunFastSlam.
 Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
                      const std::atomic<bool>* stop = nullptr,
                      const std::function<void(int done, int total)>* progress = nullptr);

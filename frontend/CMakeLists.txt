@@ -14,6 +14,7 @@ add_library(hslam_frontend
   scan_to_map_matcher.cpp
   imu_integrator.cpp
   fastslam.cpp
+  front_end.cpp
   fastslam_runner.cpp
 )
 target_include_directories(hslam_frontend PUBLIC ${PROJECT_SOURCE_DIR})

@@ -12,10 +12,12 @@
 
 namespace hslam::frontend {
 
-// Feeds every front-laser scan of `log`, in time order, to `filter` with the inputs its
-// motion source needs: wheel odometry at each scan, laser odometry seeded by odometry
-// (odometry), by nothing (laser) or by IMU dead reckoning (imu-psm), or IMU dead reckoning
-// alone (imu-velocity). Records the time per scan in `scan_ms` when given. Stops early,
+// Whether `log` has what the motion source needs (wheel odometry; IMU readings); else
+// InvalidInput saying what is missing.
+Status CheckInputs(const SensorLog& log, MotionSource motion);
+
+// Replays `log` through a FrontEnd into `filter` (the inputs each motion source needs: see
+// FrontEnd). Records the time per scan in `scan_ms` when given. Stops early,
 // with the scans so far processed, when `stop` becomes true. Fails (nothing processed)
 // when the log lacks what the motion source needs. `progress`, when given, is called
 // after each scan with (scans done, front-laser scans in the log). `after_scan`, when

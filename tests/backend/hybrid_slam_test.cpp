@@ -219,3 +219,54 @@ TEST(HybridSlamOptionsTest, InvalidOptionsNameTheSection) {
 
 }  // namespace
 }  // namespace hslam::backend
+
+namespace hslam::backend {
+namespace {
+
+// The streaming API, message by message as a robot gives them: the same trajectory as the
+// log replay, and each scan's pose as estimated when it came near the truth (the front
+// end's, corrected by every loop closed so far). Scans without an odometry pose of their
+// own get the odometry readings interpolated at their time.
+TEST(HybridSlamStreamTest, MessageByMessageMatchesTheReplayAndTracksOnLine) {
+  const SimulationResult& sim = Office();
+  HybridSlamRun replay;
+  ASSERT_TRUE(RunHybridSlam(sim.log, Options(), &replay).ok());
+
+  HybridSlam slam(Options());
+  std::vector<const LaserScan*> scans;
+  double worst_online_m = 0.0;
+  for (const SensorLog::Event& event : sim.log.events) {
+    if (event.kind == SensorLog::Kind::kOdometry) slam.AddOdometry(sim.log.odometry[event.index]);
+    if (event.kind != SensorLog::Kind::kLaser) continue;
+    const LaserScan& scan = sim.log.scans[event.index];
+    Pose2 now;
+    ASSERT_TRUE(slam.AddScan(scan, &now).ok());
+    const Pose2& truth = sim.groundtruth[scans.size()].pose;
+    worst_online_m = std::max(worst_online_m, (now.translation() - truth.translation()).norm());
+    scans.push_back(&scan);
+  }
+  ASSERT_TRUE(slam.Finish(scans).ok());
+  const Trajectory& streamed = slam.run().trajectory;
+  ASSERT_EQ(streamed.size(), replay.trajectory.size());
+  for (std::size_t i = 0; i < streamed.size(); ++i) {
+    EXPECT_EQ(streamed[i].pose.x, replay.trajectory[i].pose.x) << i;
+    EXPECT_EQ(streamed[i].pose.yaw, replay.trajectory[i].pose.yaw) << i;
+  }
+  // The simulated start is the world origin; the on-line estimate never strays far.
+  std::printf("office streamed: worst on-line position error %.3f m\n", worst_online_m);
+  EXPECT_LT(worst_online_m, 0.4);
+
+  // Without the scans' own odometry poses, the interpolated readings place the run alike.
+  SensorLog stripped = sim.log;
+  for (LaserScan& scan : stripped.scans) scan.odom_pose.reset();
+  HybridSlamRun interpolated;
+  ASSERT_TRUE(RunHybridSlam(stripped, Options(), &interpolated).ok());
+  const double ate =
+      evaluation::ComputeAte(interpolated.trajectory, sim.groundtruth).position_error_m.rmse;
+  std::printf("office, odometry interpolated at the scans: ATE %.4f m (%zu readings)\n", ate,
+              stripped.odometry.size());
+  EXPECT_LT(ate, 0.15);
+}
+
+}  // namespace
+}  // namespace hslam::backend
