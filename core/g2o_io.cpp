@@ -1,6 +1,7 @@
 #include "core/g2o_io.h"
 
 #include <Eigen/Eigenvalues>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <unordered_set>
@@ -10,25 +11,28 @@
 #include "core/text_parsing.h"
 
 namespace hslam {
-namespace {}  // namespace
+namespace {
+
+// Beyond this a coordinate is no robot's: a corrupt or another kind of file.
+constexpr double kMaxCoordinateM = 1e7;
+
+bool Absurd(double x_m, double y_m) {
+  return std::abs(x_m) > kMaxCoordinateM || std::abs(y_m) > kMaxCoordinateM;
+}
+
+}  // namespace
 
 std::string FormatG2o(const G2oGraph& graph) {
   std::string out;
   out.reserve(graph.vertices.size() * 64 + graph.edges.size() * 160);
-  char line[320];
-  for (const G2oGraph::Vertex& v : graph.vertices) {
-    std::snprintf(line, sizeof(line), "VERTEX_SE2 %d %.9f %.9f %.9f\n", v.id, v.pose.x, v.pose.y,
-                  v.pose.yaw);
-    out += line;
-  }
+  for (const G2oGraph::Vertex& v : graph.vertices)
+    AppendFormatted(&out, "VERTEX_SE2 %d %.9f %.9f %.9f\n", v.id, v.pose.x, v.pose.y, v.pose.yaw);
   for (const int id : graph.fixed) out += "FIX " + std::to_string(id) + "\n";
   for (const G2oGraph::Edge& e : graph.edges) {
     const Eigen::Matrix3d& I = e.information;
-    std::snprintf(line, sizeof(line),
-                  "EDGE_SE2 %d %d %.9f %.9f %.9f %.9g %.9g %.9g %.9g %.9g %.9g\n", e.from, e.to,
-                  e.measurement.x, e.measurement.y, e.measurement.yaw, I(0, 0), I(0, 1), I(0, 2),
-                  I(1, 1), I(1, 2), I(2, 2));
-    out += line;
+    AppendFormatted(&out, "EDGE_SE2 %d %d %.9f %.9f %.9f %.9g %.9g %.9g %.9g %.9g %.9g\n", e.from,
+                    e.to, e.measurement.x, e.measurement.y, e.measurement.yaw, I(0, 0), I(0, 1),
+                    I(0, 2), I(1, 1), I(1, 2), I(2, 2));
   }
   return out;
 }
@@ -63,6 +67,7 @@ Status ReadG2o(const std::string& path, G2oGraph* graph) {
         return Status::InvalidInput(where + "expected 'VERTEX_SE2 id x y theta'");
       if (!ids.insert(id).second)
         return Status::InvalidInput(where + "duplicate vertex " + std::to_string(id));
+      if (Absurd(v[0], v[1])) return Status::InvalidInput(where + "vertex beyond 1e7 m");
       graph->vertices.push_back({id, Pose2(v[0], v[1], v[2])});
     } else if (tag == "EDGE_SE2") {
       if (tokens.size() != 12 || !ParseInt(tokens[1], &id) || !ParseInt(tokens[2], &to) ||
@@ -72,6 +77,7 @@ Status ReadG2o(const std::string& path, G2oGraph* graph) {
                                     "values");
       if (ids.count(id) == 0 || ids.count(to) == 0)
         return Status::InvalidInput(where + "edge names a vertex not defined before it");
+      if (Absurd(v[0], v[1])) return Status::InvalidInput(where + "edge longer than 1e7 m");
       G2oGraph::Edge edge;
       edge.from = id;
       edge.to = to;

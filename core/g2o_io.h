@@ -34,7 +34,8 @@ Status WriteG2o(const std::string& path, const G2oGraph& graph);
 std::string FormatG2o(const G2oGraph& graph);
 // Reads VERTEX_SE2, EDGE_SE2 and FIX lines; other g2o tags are errors (file:line), so a
 // 3D graph is not mistaken for a 2D one. Edges must name existing vertices, and the
-// information matrix must be symmetric positive semi-definite.
+// information matrix must be symmetric positive semi-definite; a vertex or an edge beyond
+// 1e7 m is an error.
 Status ReadG2o(const std::string& path, G2oGraph* graph);
 
 }  // namespace hslam

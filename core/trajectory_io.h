@@ -20,7 +20,9 @@ using Trajectory = std::vector<StampedPose>;
 Status WriteTumTrajectory(const std::string& path, const Trajectory& trajectory);
 std::string FormatTumTrajectory(const Trajectory& trajectory);
 // Reads a TUM file; the yaw is taken from the quaternion (roll/pitch ignored). Errors name
-// file:line. Poses are returned in file order.
+// file:line; absurd values are errors: a time stamp beyond the year 2100, a coordinate
+// beyond 1e7 m, a quaternion whose norm is not 1 (within 1e-2). Poses are returned in file
+// order.
 Status ReadTumTrajectory(const std::string& path, Trajectory* trajectory);
 
 }  // namespace hslam

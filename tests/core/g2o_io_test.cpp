@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "tests/testing/test_support.h"
 
 namespace hslam {
@@ -62,6 +64,26 @@ TEST(G2oIoTest, ErrorsStayOneLine) {
             std::string::npos)
       << status.message();
   EXPECT_EQ(status.message().find_first_of("\r\n"), std::string::npos) << status.message();
+}
+
+TEST(G2oIoTest, HugeValuesAreWrittenWholeAndReadBackRefused) {
+  G2oGraph graph;
+  graph.vertices = {{0, Pose2(0, 0, 0)}, {1, Pose2(-1e300, 1e300, 0)}};
+  G2oGraph::Edge edge;
+  edge.from = 0;
+  edge.to = 1;
+  edge.measurement = Pose2(1e300, 0, 0);
+  edge.information = Eigen::Matrix3d::Identity() * 1e300;
+  graph.edges = {edge};
+  const std::string text = FormatG2o(graph);
+  // Each line whole: the edge ends with its last information value.
+  EXPECT_NE(text.find(" 1e+300 0 1e+300\n"), std::string::npos) << text.substr(text.size() - 80);
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3);
+  testing::TemporaryDirectory dir;
+  ASSERT_TRUE(WriteG2o(dir.File("huge.g2o"), graph).ok());
+  G2oGraph read;
+  const Status status = ReadG2o(dir.File("huge.g2o"), &read);
+  EXPECT_EQ(status.message(), dir.File("huge.g2o") + ":2: vertex beyond 1e7 m");
 }
 
 }  // namespace

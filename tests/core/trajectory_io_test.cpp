@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "tests/testing/test_support.h"
 
 namespace hslam {
@@ -49,6 +53,36 @@ TEST(TrajectoryIoTest, BadLinesNameFileAndLine) {
   testing::WriteTextFile(dir.File("empty.tum"), "");
   EXPECT_FALSE(ReadTumTrajectory(dir.File("empty.tum"), &read).ok());
   EXPECT_FALSE(ReadTumTrajectory(dir.File("missing.tum"), &read).ok());
+}
+
+// A value of any size is written whole (a 160-character line buffer cut 1e308 before).
+TEST(TrajectoryIoTest, HugeValuesAreWrittenWhole) {
+  const Trajectory trajectory = {{1e308, Pose2(-1.5e300, 2, 0.5)}, {2.0, Pose2(1, 2, 0)}};
+  const std::string text = FormatTumTrajectory(trajectory);
+  EXPECT_EQ(text.find('\n', text.find('\n') + 1), text.find("\n2.000000 "));
+  EXPECT_NE(text.find(" 0.247403959 0.968912422\n2.000000 1.000000 2.000000 0 0 0 "),
+            std::string::npos)
+      << text;
+}
+
+TEST(TrajectoryIoTest, AbsurdValuesAreRefusedNamingFileAndLine) {
+  testing::TemporaryDirectory dir;
+  for (const auto& [line, reason] : std::vector<std::pair<std::string, std::string>>{
+           {"1e308 0 0 0 0 0 0 1", "time stamp 1e+308 s is beyond the year 2100"},
+           {"4200000000 0 0 0 0 0 0 1", "beyond the year 2100"},
+           {"1 2e7 0 0 0 0 0 1", "coordinate 2e+07 m is beyond 1e7 m"},
+           {"1 0 0 -3e7 0 0 0 1", "coordinate -3e+07 m is beyond 1e7 m"},
+           {"1 0 0 0 0 0 0 0", "quaternion of norm 0"},
+           // A relations line "t1 t2 x y z roll pitch yaw" read as a pose.
+           {"1 0 0.5 0.1 0 0 0 0.3",
+            "not a unit quaternion (not a TUM pose: a relations file?)"}}) {
+    testing::WriteTextFile(dir.File("bad.tum"), "0 0 0 0 0 0 0 1\n" + line + "\n");
+    Trajectory trajectory;
+    const Status status = ReadTumTrajectory(dir.File("bad.tum"), &trajectory);
+    EXPECT_EQ(status.code(), Status::Code::kInvalidInput) << line;
+    EXPECT_EQ(status.message().rfind(dir.File("bad.tum") + ":2: ", 0), 0u) << status.message();
+    EXPECT_NE(status.message().find(reason), std::string::npos) << status.message();
+  }
 }
 
 }  // namespace
