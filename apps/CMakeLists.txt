@@ -8,6 +8,7 @@ add_library(hslam_apps
   refine_command.cpp
   run_outputs.cpp
   interrupt.cpp
+  output_transaction.cpp
   html_report.cpp
   evaluate_command.cpp
   compare_command.cpp

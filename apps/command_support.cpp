@@ -11,6 +11,13 @@ std::string Num(double value) {
   return buffer;
 }
 
+int NothingWritten(const std::string& prefix, const InterruptFlag& interrupt,
+                   const std::string& dir) {
+  std::cerr << prefix << ": interrupted before any scan was placed; nothing written to " << dir
+            << "\n";
+  return interrupt.exit_code();
+}
+
 int ExitCodeFor(const Status& status) {
   if (status.ok()) return 0;
   std::cerr << status.message() << "\n";

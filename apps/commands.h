@@ -2,6 +2,7 @@
 #define HSLAM_APPS_COMMANDS_H_
 
 #include "apps/argument_parser.h"
+#include "apps/interrupt.h"
 #include "core/carmen_reader.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
@@ -9,7 +10,8 @@
 namespace hslam::apps {
 
 // Each subcommand parses argv[2..argc) itself and returns the process exit code:
-// 0 success, 2 bad input or usage (one-line reason on stderr), 1 internal failure.
+// 0 success, 2 bad input or usage (one-line reason on stderr), 1 internal or I/O failure
+// (a full disk), 130 / 143 stopped by SIGINT / SIGTERM (partial outputs, marked so).
 int RunInfoCommand(int argc, char** argv);
 int RunSimulateCommand(int argc, char** argv);
 int RunMapCommand(int argc, char** argv);
@@ -23,6 +25,12 @@ int RunRefineCommand(int argc, char** argv);
 // skipped lines and reordered time stamps; fails when it has no front-laser scan.
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log);
+
+// A command stopped by a signal before it had anything to write: says so on stderr
+// ("PREFIX: interrupted before any scan was placed; nothing written to DIR", DIR as it
+// was) and returns the interrupted exit code.
+int NothingWritten(const std::string& prefix, const InterruptFlag& interrupt,
+                   const std::string& dir);
 
 // A number in its shortest usual form ("0.05", "2691.4").
 std::string Num(double value);

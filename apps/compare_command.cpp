@@ -3,6 +3,7 @@
 // table (markdown + JSON) and two plots (apps/compare_runs, apps/compare_outputs).
 #include <algorithm>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -11,6 +12,8 @@
 #include "apps/compare_outputs.h"
 #include "apps/compare_runs.h"
 #include "apps/html_report.h"
+#include "apps/interrupt.h"
+#include "apps/output_transaction.h"
 #include "core/file_io.h"
 #include "core/trajectory_io.h"
 #include "evaluation/relations.h"
@@ -30,6 +33,10 @@ using compare::RunResult;
 using compare::TableJson;
 using compare::TableMarkdown;
 using compare::WritePlots;
+
+// What compare writes into DIR: a compare replaces all of it (runs/ included).
+const std::vector<std::string> kCompareOutputs = {"table.md",   "table.json",  "trajectories.png",
+                                                  "errors.png", "report.html", "runs"};
 
 constexpr const char* kSummary =
     "Runs `hslam map` on LOG once per method of LIST (comma separated; METHOD or\n"
@@ -74,8 +81,17 @@ int RunCompareCommand(int argc, char** argv) {
     return ExitCodeFor(s);
   if (!use_relations && groundtruth.size() < 2)
     return ExitCodeFor(Status::InvalidInput(reference_path + ": fewer than 2 poses"));
+  // From here on a SIGINT or SIGTERM reaches the runs, which write what they have; the
+  // table of what they wrote is marked partial.
+  InterruptFlag interrupt;
+  // A failing compare leaves DIR as it was: everything goes into a staging folder first.
+  std::unique_ptr<OutputTransaction> transaction;
+  if (Status s = OutputTransaction::Begin(out, kCompareOutputs, &transaction); !s.ok())
+    return ExitCodeFor(s);
+  const std::string& staging = transaction->staging_dir();
   std::vector<MethodSpec> specs;
-  if (Status s = ParseMethods(parser.Get("--methods"), out, &specs); !s.ok()) return ExitCodeFor(s);
+  if (Status s = ParseMethods(parser.Get("--methods"), out, staging, &specs); !s.ok())
+    return ExitCodeFor(s);
   int jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   if (parser.Has("--jobs")) {
     if (Status s = parser.GetInt("--jobs", &jobs); !s.ok()) return ExitCodeFor(s);
@@ -92,11 +108,14 @@ int RunCompareCommand(int argc, char** argv) {
 
   std::vector<RunResult> runs(specs.size());
   for (std::size_t i = 0; i < specs.size(); ++i) runs[i].spec = specs[i];
-  RunAll(log, settings, jobs, quiet, &runs);
+  RunAll(log, settings, jobs, quiet, &interrupt, &runs);
+  const bool partial = interrupt.raised();
   std::string unmatched;
+  int scored = 0;
   for (RunResult& run : runs) {
     if (run.error.empty()) ReadRunOutputs(&run);
     if (!run.error.empty()) continue;
+    ++scored;
     if (use_relations) {
       run.relations = evaluation::EvaluateRelations(run.trajectory, relations);
       run.primary_error = run.relations.all.translation_m.mean;
@@ -115,43 +134,54 @@ int RunCompareCommand(int argc, char** argv) {
   const std::string map_from = reference != nullptr ? reference->spec.name : "";
   const std::string reference_key = use_relations ? "relations" : "groundtruth";
 
+  const auto report_failures = [&runs] {
+    for (const RunResult& run : runs)
+      if (!run.error.empty() && !run.partial)
+        std::cerr << kPrefix << "run " << run.spec.name << " failed: " << run.error << "\n";
+  };
+  // Nothing scored, or scores against the wrong reference: no comparison to replace the
+  // earlier one with.
+  if (scored == 0 || (!unmatched.empty() && !partial)) {
+    report_failures();
+    if (scored > 0)
+      std::cerr << kPrefix << "the trajectory of " << unmatched << " matches none of "
+                << reference_path << " (wrong file for this log?)\n";
+    std::cerr << kPrefix << (partial ? "interrupted before any run wrote outputs" : "no comparison")
+              << "; nothing written to " << out << "\n";
+    return partial ? interrupt.exit_code() : scored == 0 ? 1 : 2;
+  }
   const std::string markdown =
-      TableMarkdown(log, reference_key, reference_path, settings, runs, map_from, jobs);
-  Status status = EnsureDirectory(out);
-  if (status.ok()) status = WriteFileAtomically(out + "/table.md", markdown);
+      TableMarkdown(log, reference_key, reference_path, settings, runs, map_from, jobs, partial);
+  Status status = WriteFileAtomically(staging + "/table.md", markdown);
   if (status.ok())
-    status = WriteFileAtomically(out + "/table.json", TableJson(log, reference_key, reference_path,
-                                                                settings, runs, map_from, jobs));
+    status = WriteFileAtomically(
+        staging + "/table.json",
+        TableJson(log, reference_key, reference_path, settings, runs, map_from, jobs, partial));
   if (status.ok())
-    status =
-        WritePlots(out, log, use_relations ? nullptr : &groundtruth, relations, runs, reference);
+    status = WritePlots(staging, log, use_relations ? nullptr : &groundtruth, relations, runs,
+                        reference);
   if (status.ok()) {
     HtmlReport html;
     html.title = "hslam compare: " + log;
-    html.subtitle = "scored against " + reference_path;
+    html.subtitle = "scored against " + reference_path + (partial ? " (partial: interrupted)" : "");
     html.tables.push_back({"", RowsOfMarkdownTable(markdown)});
-    html.images = {{"trajectories over the map of " + map_from, out + "/trajectories.png"},
-                   {"error over time", out + "/errors.png"}};
-    status = WriteHtmlReport(out + "/report.html", html);
+    html.images = {{"trajectories over the map of " + map_from, staging + "/trajectories.png"},
+                   {"error over time", staging + "/errors.png"}};
+    status = WriteHtmlReport(staging + "/report.html", html);
   }
-  if (!status.ok()) return ExitCodeFor(status);
+  if (status.ok()) status = transaction->Commit();
+  if (!status.ok()) return ExitCodeFor(transaction->AsWrittenToDir(status));
+  if (partial) {
+    std::cerr << kPrefix << "interrupted; wrote a partial comparison to " << out << "\n";
+    return interrupt.exit_code();
+  }
   if (!quiet) {
     std::cout << "\n" << markdown.substr(markdown.find("| method")) << "\n";
     std::cout << "wrote " << out
               << "/{table.md, table.json, trajectories.png, errors.png, report.html}\n";
   }
-  int exit_code = 0;
-  for (const RunResult& run : runs) {
-    if (run.error.empty()) continue;
-    std::cerr << kPrefix << "run " << run.spec.name << " failed: " << run.error << "\n";
-    exit_code = 1;
-  }
-  if (exit_code == 0 && !unmatched.empty()) {
-    std::cerr << kPrefix << "the trajectory of " << unmatched << " matches none of "
-              << reference_path << " (wrong file for this log?)\n";
-    return 2;
-  }
-  return exit_code;
+  report_failures();
+  return scored < static_cast<int>(runs.size()) ? 1 : 0;
 }
 
 }  // namespace hslam::apps

@@ -78,13 +78,15 @@ bool BetterReference(const RunResult& a, const RunResult& b) {
 
 std::string TableJson(const std::string& log, const std::string& reference_key,
                       const std::string& reference, const std::vector<std::string>& settings,
-                      const std::vector<RunResult>& runs, const std::string& map_from, int jobs) {
+                      const std::vector<RunResult>& runs, const std::string& map_from, int jobs,
+                      bool partial) {
   const bool relations = reference_key == "relations";
   const evaluation::RelationMetricOptions relation_options;
   const evaluation::TrajectoryMetricOptions trajectory_options;
   JsonWriter json;
   json.BeginObject();
   json.Key("log").Value(log);
+  json.Key("partial").Value(partial);
   json.Key(reference_key).Value(reference);
   json.Key("jobs").Value(jobs);
   json.Key("map_arguments").BeginArray();
@@ -99,6 +101,7 @@ std::string TableJson(const std::string& log, const std::string& reference_key,
     json.Key("motion").Value(run.motion.empty() ? run.spec.motion : run.motion);
     json.Key("run_dir").Value(run.spec.dir);
     json.Key("ok").Value(run.error.empty());
+    json.Key("partial").Value(run.partial);
     if (!run.error.empty()) json.Key("error").Value(run.error);
     json.Key("process_wall_s").Value(run.process_wall_s);
     json.Key("wall_time_s").Value(run.wall_time_s);
@@ -141,8 +144,8 @@ std::string TableJson(const std::string& log, const std::string& reference_key,
 
 std::string TableMarkdown(const std::string& log, const std::string& reference_key,
                           const std::string& reference, const std::vector<std::string>& settings,
-                          const std::vector<RunResult>& runs, const std::string& map_from,
-                          int jobs) {
+                          const std::vector<RunResult>& runs, const std::string& map_from, int jobs,
+                          bool partial) {
   const bool relations = reference_key == "relations";
   // The back end's columns, when a run has one.
   const bool back_end_columns = std::any_of(runs.begin(), runs.end(), HasBackEnd);
@@ -155,6 +158,10 @@ std::string TableMarkdown(const std::string& log, const std::string& reference_k
     md += " Every run: `" + joined + "`.";
   }
   md += "\n\n";
+  if (partial)
+    md +=
+        "**Partial**: compare was interrupted. A run marked (partial) stopped before the end "
+        "of the log; a run listed as not run or interrupted wrote nothing.\n\n";
   std::vector<std::string> header = {"method", "motion"};
   if (relations) {
     header.insert(header.end(), {"all: trans m", "all: rot deg", "local ≤ 5 s: trans m",
@@ -173,7 +180,9 @@ std::string TableMarkdown(const std::string& log, const std::string& reference_k
   md += "|\n" + rule + "|\n";
   std::string failures;
   for (const RunResult& run : runs) {
-    std::vector<std::string> cells = {run.spec.name, run.motion.empty() ? "—" : run.motion};
+    std::vector<std::string> cells = {
+        run.spec.name + (run.partial && run.error.empty() ? " (partial)" : ""),
+        run.motion.empty() ? "—" : run.motion};
     if (!run.error.empty()) {
       cells.push_back("failed");
       cells.resize(header.size(), "—");
@@ -217,7 +226,7 @@ Status WritePlots(const std::string& out, const std::string& log, const Trajecto
   evaluation::PlotMap map;
   if (reference != nullptr) {
     mapping::MapImage image;
-    if (mapping::ReadMapFiles(reference->spec.dir + "/map.yaml", &image).ok()) {
+    if (mapping::ReadMapFiles(reference->spec.work_dir + "/map.yaml", &image).ok()) {
       map.image = image.image;
       map.resolution_m = image.resolution_m;
       map.origin = image.origin;

@@ -18,15 +18,18 @@ namespace hslam::apps::compare {
 bool BetterReference(const RunResult& a, const RunResult& b);
 
 // The table as JSON; the metric objects have the layout of `hslam evaluate --json`.
+// `partial`: compare was interrupted (top-level "partial", and each run's).
 std::string TableJson(const std::string& log, const std::string& reference_key,
                       const std::string& reference, const std::vector<std::string>& settings,
-                      const std::vector<RunResult>& runs, const std::string& map_from, int jobs);
+                      const std::vector<RunResult>& runs, const std::string& map_from, int jobs,
+                      bool partial);
 
-// The table as markdown, with the failed runs and where the plot's map comes from.
+// The table as markdown, with the failed runs and where the plot's map comes from; an
+// interrupted compare's table says so first and marks each partial run.
 std::string TableMarkdown(const std::string& log, const std::string& reference_key,
                           const std::string& reference, const std::vector<std::string>& settings,
-                          const std::vector<RunResult>& runs, const std::string& map_from,
-                          int jobs);
+                          const std::vector<RunResult>& runs, const std::string& map_from, int jobs,
+                          bool partial);
 
 // OUT/trajectories.png (every run over the reference run's map) and OUT/errors.png (error
 // over time against the ground truth, or per relation when groundtruth is null).

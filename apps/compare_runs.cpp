@@ -12,6 +12,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -42,7 +43,8 @@ bool ValidName(const std::string& text) {
 // gets. Returns the pid, or -1 with the reason in *why.
 pid_t StartMap(const MethodSpec& spec, const std::string& log,
                const std::vector<std::string>& settings, int stderr_fd, std::string* why) {
-  std::vector<std::string> args = {"hslam", "map", log, "--out", spec.dir, "--method", spec.method};
+  std::vector<std::string> args = {"hslam",       "map",      log,        "--out",
+                                   spec.work_dir, "--method", spec.method};
   if (!spec.motion.empty()) args.insert(args.end(), {"--motion", spec.motion});
   args.insert(args.end(), settings.begin(), settings.end());
   args.push_back("--quiet");
@@ -93,7 +95,7 @@ int Count(const YAML::Node& node) {
 
 }  // namespace
 
-Status ParseMethods(const std::string& list, const std::string& out,
+Status ParseMethods(const std::string& list, const std::string& out, const std::string& staging,
                     std::vector<MethodSpec>* specs) {
   std::set<std::string> seen;
   std::size_t start = 0;
@@ -116,6 +118,7 @@ Status ParseMethods(const std::string& list, const std::string& out,
     std::string dir_name = name;
     std::replace(dir_name.begin(), dir_name.end(), ':', '-');
     spec.dir = out + "/runs/" + dir_name;
+    spec.work_dir = staging + "/runs/" + dir_name;
     specs->push_back(spec);
   }
   return Status::Ok();
@@ -152,28 +155,37 @@ Status ProbeMethod(const MethodSpec& spec, const std::vector<std::string>& setti
                               "' refused by hslam map: " + line);
 }
 
-// Runs every method, at most `jobs` at once; fills error and process_wall_s.
+// Runs every method, at most `jobs` at once; fills error, partial and process_wall_s.
 void RunAll(const std::string& log, const std::vector<std::string>& settings, int jobs, bool quiet,
-            std::vector<RunResult>* runs) {
+            InterruptFlag* interrupt, std::vector<RunResult>* runs) {
   std::vector<std::pair<pid_t, std::size_t>> running;
   std::vector<Stopwatch> clocks(runs->size());
   std::size_t next = 0, done = 0;
+  // The child's stderr, beside its folder until it ends: the run replaces its folder.
+  const auto stderr_path = [](const RunResult& run) {
+    const std::filesystem::path dir(run.spec.work_dir);
+    return (dir.parent_path() / ("." + dir.filename().string() + ".stderr.txt")).string();
+  };
   while (done < runs->size()) {
     while (next < runs->size() && static_cast<int>(running.size()) < jobs) {
       RunResult& run = (*runs)[next];
-      // An earlier compare's outputs must not pass for this run's.
-      std::error_code ignored;
-      std::filesystem::remove(run.spec.dir + "/trajectory.tum", ignored);
-      std::filesystem::remove(run.spec.dir + "/report.json", ignored);
-      clocks[next] = Stopwatch();
+      ++next;
+      if (interrupt->raised()) {
+        run.error = "not run (interrupted)";
+        run.partial = true;
+        ++done;
+        continue;
+      }
+      clocks[next - 1] = Stopwatch();
       pid_t pid = -1;
-      if (const Status s = EnsureDirectory(run.spec.dir); !s.ok()) {
+      const std::string runs_dir = std::filesystem::path(run.spec.work_dir).parent_path().string();
+      if (const Status s = EnsureDirectory(runs_dir); !s.ok()) {
         run.error = s.message();
       } else {
-        const std::string stderr_path = run.spec.dir + "/stderr.txt";
-        const int fd = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        const int fd = open(stderr_path(run).c_str(),
+                            O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC | O_NOFOLLOW, 0644);
         if (fd < 0) {
-          run.error = stderr_path + ": " + std::strerror(errno);
+          run.error = stderr_path(run) + ": " + std::strerror(errno);
         } else {
           pid = StartMap(run.spec, log, settings, fd, &run.error);
           close(fd);
@@ -181,18 +193,26 @@ void RunAll(const std::string& log, const std::vector<std::string>& settings, in
       }
       if (pid < 0) {
         ++done;
-      } else {
-        running.push_back({pid, next});
+        continue;
       }
-      ++next;
+      // Past its kMaxChildren slots the flag cannot pass a signal on: the loop does.
+      if (!interrupt->RegisterChild(pid) && interrupt->raised())
+        kill(pid, interrupt->signal_number());
+      running.push_back({pid, next - 1});
     }
     if (running.empty()) continue;
-    int wait_status = 0;
-    const pid_t pid = waitpid(-1, &wait_status, 0);
-    if (pid < 0) {
+    // Find the child that ended without reaping it, so that its pid, still taken, cannot
+    // be signalled by mistake once unregistered.
+    siginfo_t info = {};
+    if (waitid(P_ALL, 0, &info, WEXITED | WNOWAIT) != 0) {
       if (errno == EINTR) continue;
       for (const auto& [lost, i] : running) (*runs)[i].error = "lost track of the child process";
       return;
+    }
+    const pid_t pid = info.si_pid;
+    interrupt->UnregisterChild(pid);
+    int wait_status = 0;
+    while (waitpid(pid, &wait_status, 0) < 0 && errno == EINTR) {
     }
     const auto it = std::find_if(running.begin(), running.end(),
                                  [pid](const auto& entry) { return entry.first == pid; });
@@ -201,23 +221,35 @@ void RunAll(const std::string& log, const std::vector<std::string>& settings, in
     run.process_wall_s = clocks[it->second].ElapsedSeconds();
     running.erase(it);
     ++done;
-    if (const int code = ExitCodeOf(wait_status); code != 0) {
-      const std::string line = FirstLine(run.spec.dir + "/stderr.txt");
+    const int code = ExitCodeOf(wait_status);
+    // A run the signal stopped wrote partial outputs, or none when it came early.
+    run.partial = interrupt->raised() && (code == 128 + SIGINT || code == 128 + SIGTERM);
+    if (code != 0 && !run.partial) {
+      const std::string line = FirstLine(stderr_path(run));
       run.error = "exit " + std::to_string(code) + (line.empty() ? "" : ": \"" + line + "\"");
+    } else if (run.partial && !std::filesystem::exists(run.spec.work_dir + "/trajectory.tum")) {
+      run.error = "interrupted before it wrote anything";
     }
+    std::error_code ignored;
+    std::filesystem::create_directories(run.spec.work_dir, ignored);
+    std::filesystem::rename(stderr_path(run), run.spec.work_dir + "/stderr.txt", ignored);
     if (!quiet)
       std::printf("%-16s %s in %.2f s\n", run.spec.name.c_str(),
-                  run.error.empty() ? "finished" : "FAILED", run.process_wall_s);
+                  !run.error.empty() ? "FAILED"
+                  : run.partial      ? "interrupted"
+                                     : "finished",
+                  run.process_wall_s);
   }
 }
 
 // Reads RUN/trajectory.tum and RUN/report.json (JSON is YAML); sets error on failure.
 void ReadRunOutputs(RunResult* run) {
-  if (Status s = ReadTumTrajectory(run->spec.dir + "/trajectory.tum", &run->trajectory); !s.ok()) {
+  if (Status s = ReadTumTrajectory(run->spec.work_dir + "/trajectory.tum", &run->trajectory);
+      !s.ok()) {
     run->error = s.message();
     return;
   }
-  const std::string path = run->spec.dir + "/report.json";
+  const std::string path = run->spec.work_dir + "/report.json";
   try {
     const YAML::Node report = YAML::LoadFile(path);
     run->motion = report["motion"] ? report["motion"].as<std::string>() : run->spec.motion;

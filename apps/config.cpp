@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -941,6 +942,9 @@ frontend::FastSlamOptions HslamConfig::FilterOptions() const {
 }
 
 Status LoadConfigFile(const std::string& path, HslamConfig* config) {
+  // yaml-cpp opens a directory and then fails reading it with an exception of its own.
+  if (std::error_code error; std::filesystem::is_directory(path, error))
+    return Status::InvalidInput(path + ": is a directory, not a configuration file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);

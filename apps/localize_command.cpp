@@ -4,12 +4,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "apps/commands.h"
 #include "apps/config.h"
+#include "apps/output_transaction.h"
 #include "core/carmen_reader.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
@@ -221,6 +223,13 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (Status s = AssembleLocalizeConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
   const frontend::MonteCarloLocalizationOptions& options = config.localization;
 
+  // DIR is locked and known to be writable before anything is read.
+  const std::string out = parser.Get("--out");
+  std::unique_ptr<OutputTransaction> transaction;
+  if (Status s =
+          OutputTransaction::Begin(out, {"trajectory.tum", "map.png", "report.json"}, &transaction);
+      !s.ok())
+    return ExitCodeFor(s);
   const std::string map_path = parser.Get("--map");
   mapping::MapImage map;
   if (Status s = mapping::ReadMapFiles(map_path, &map); !s.ok()) return ExitCodeFor(s);
@@ -274,10 +283,9 @@ int RunLocalizeCommand(int argc, char** argv) {
   report.first_scan_time_s = scans.front()->time_s;
   report.per_scan = Summarize(scan_ms);
 
-  const std::string out = parser.Get("--out");
-  if (Status s = EnsureDirectory(out); !s.ok()) return ExitCodeFor(s);
-  if (Status s = WriteTumTrajectory(out + "/trajectory.tum", trajectory); !s.ok())
-    return ExitCodeFor(s);
+  const std::string& staging = transaction->staging_dir();
+  if (Status s = WriteTumTrajectory(staging + "/trajectory.tum", trajectory); !s.ok())
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
   mapping::TrajectoryOverlay overlay;
   overlay.label = global ? "mcl (global)" : "mcl";
   overlay.colour_bgr = mapping::TrajectoryColour(0);
@@ -285,12 +293,13 @@ int RunLocalizeCommand(int argc, char** argv) {
   for (const StampedPose& stamped : trajectory) overlay.poses.push_back(stamped.pose);
   mapping::MapPngOptions png_options;
   png_options.scale = map.image.cols < 600 ? 2 : 1;
-  if (Status s = mapping::WriteMapPng(out + "/map.png", map, {overlay}, png_options); !s.ok())
-    return ExitCodeFor(s);
+  if (Status s = mapping::WriteMapPng(staging + "/map.png", map, {overlay}, png_options); !s.ok())
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
   report.wall_time_s = wall.ElapsedSeconds();
-  if (Status s = WriteFileAtomically(out + "/report.json", FormatReport(report, localizer));
+  if (Status s = WriteFileAtomically(staging + "/report.json", FormatReport(report, localizer));
       !s.ok())
-    return ExitCodeFor(s);
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
+  if (Status s = transaction->Commit(); !s.ok()) return ExitCodeFor(s);
 
   if (!quiet) {
     std::printf(

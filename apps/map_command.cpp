@@ -9,10 +9,12 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/interrupt.h"
+#include "apps/output_transaction.h"
 #include "apps/progress.h"
 #include "apps/run_outputs.h"
 #include "backend/hybrid_slam.h"
 #include "core/carmen_reader.h"
+#include "core/file_io.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
 #include "core/trajectory_io.h"
@@ -157,14 +159,22 @@ int RunMapCommand(int argc, char** argv) {
                      ? " + " + std::to_string(parser.GetAll("--set").size()) + " --set"
                      : std::string()));
 
+  const std::string log_path = parser.Positional(0);
+  if (Status s = CheckReadableFile(log_path); !s.ok()) return ExitCodeFor(s);
   // From here on Ctrl-C stops the run and writes what it has, marked partial.
   const InterruptFlag interrupt;
+  // DIR is locked and known to be writable before the log is read: a bad --out costs no
+  // mapping.
+  const std::string out = parser.Get("--out");
+  std::unique_ptr<OutputTransaction> transaction;
+  if (Status s = OutputTransaction::Begin(out, RunOutputNames(), &transaction); !s.ok())
+    return ExitCodeFor(s);
   const CarmenReaderOptions& reader_options = config.reader;
   SensorLog log;
-  const std::string log_path = parser.Positional(0);
   const bool quiet = parser.Has("--quiet");
   if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
     return ExitCodeFor(s);
+  if (interrupt.raised()) return NothingWritten("hslam map", interrupt, out);
   const std::vector<const LaserScan*> scans = log.ScansOf(0);
   progress.Info("read " + log_path + ": " + std::to_string(scans.size()) + " front-laser scans, " +
                 std::to_string(log.odometry.size()) + " odometry, " +
@@ -210,6 +220,8 @@ int RunMapCommand(int argc, char** argv) {
                                             interrupt.flag(), progress.callback());
   }
   progress.Finish();
+  // No scan placed: an empty map and graph would pass for results.
+  if (trajectory.empty() && interrupt.raised()) return NothingWritten("hslam map", interrupt, out);
   progress.Info("placed " + std::to_string(trajectory.size()) + " scans after " +
                 Num(std::round(wall.ElapsedSeconds() * 100) / 100) + " s");
   const bool partial = interrupt.raised();
@@ -278,15 +290,18 @@ int RunMapCommand(int argc, char** argv) {
                                         track_stats.odometry_turn_per_metre);
   }
   report.wall_time_s = wall.ElapsedSeconds();
-  const std::string out = parser.Get("--out");
-  if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
+  const std::string& staging = transaction->staging_dir();
+  if (Status s = WriteRunOutputs(staging, trajectory, grid, report); !s.ok())
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
   if (hybrid.back_end != nullptr)
-    if (Status s = WriteBackEndOutputs(out, *hybrid.back_end); !s.ok()) return ExitCodeFor(s);
+    if (Status s = WriteBackEndOutputs(staging, *hybrid.back_end); !s.ok())
+      return ExitCodeFor(transaction->AsWrittenToDir(s));
+  if (Status s = transaction->Commit(); !s.ok()) return ExitCodeFor(s);
   if (partial) {
     std::fprintf(stderr,
                  "hslam map: interrupted after %d of %d scans; wrote partial outputs to %s\n",
                  report.scans_processed, report.scans_read, out.c_str());
-    return kInterruptedExitCode;
+    return interrupt.exit_code();
   }
   if (!quiet) {
     std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",

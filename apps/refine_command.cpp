@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/interrupt.h"
+#include "apps/output_transaction.h"
 #include "apps/progress.h"
 #include "apps/run_outputs.h"
 #include "backend/back_end.h"
@@ -158,6 +161,19 @@ int RunRefineCommand(int argc, char** argv) {
   if (Status s = BuildConfig(parser.Get("--config"), parser.GetAll("--set"), &config); !s.ok())
     return ExitCodeFor(Status::InvalidInput(kPrefix + s.message()));
   const std::string run_dir = parser.Positional(0);
+  const std::string out = parser.Get("--out");
+  // The run's files are the input: replacing them would lose the earlier run.
+  if (std::error_code error; std::filesystem::equivalent(run_dir, out, error))
+    return ExitCodeFor(
+        Status::InvalidInput(kPrefix + std::string("--out ") + out +
+                             " is RUN_DIR; refine writes a new run, give another folder"));
+  // From here on Ctrl-C stops adding keyframes; the scans before the first keyframe left
+  // out are placed and written, marked partial.
+  const InterruptFlag interrupt;
+  // DIR is locked and known to be writable before anything is read.
+  std::unique_ptr<OutputTransaction> transaction;
+  if (Status s = OutputTransaction::Begin(out, RunOutputNames(), &transaction); !s.ok())
+    return ExitCodeFor(s);
   EarlierRun earlier;
   if (Status s = ReadEarlierRun(run_dir, &earlier); !s.ok()) return ExitCodeFor(s);
   const bool quiet = parser.Has("--quiet");
@@ -170,9 +186,6 @@ int RunRefineCommand(int argc, char** argv) {
   const BackEndRecord& record = earlier.back_end;
   const int keyframe_count = static_cast<int>(record.keyframes.size());
 
-  // From here on Ctrl-C stops adding keyframes; the scans before the first keyframe left
-  // out are placed and written, marked partial.
-  const InterruptFlag interrupt;
   ProgressReporter progress("hslam refine", "keyframes",
                             quiet ? Verbosity::kQuiet : Verbosity::kNormal);
   progress.Start();
@@ -201,6 +214,8 @@ int RunRefineCommand(int argc, char** argv) {
   const int mapped_scans = !partial      ? placed_scans
                            : refined > 0 ? earlier.keyframe_scans[refined]
                                          : 0;
+  if (mapped_scans == 0 && interrupt.raised())
+    return NothingWritten("hslam refine", interrupt, out);
   scan_ms.resize(mapped_scans);
   const double finish_s = finish.ElapsedSeconds();
 
@@ -225,15 +240,18 @@ int RunRefineCommand(int argc, char** argv) {
   report.method_counters.emplace_back("finish_s", finish_s);
   report.method_counters.emplace_back("earlier_loops", static_cast<double>(record.loops.size()));
   report.wall_time_s = wall.ElapsedSeconds();
-  const std::string out = parser.Get("--out");
-  if (Status s = WriteRunOutputs(out, trajectory, grid, report); !s.ok()) return ExitCodeFor(s);
-  if (Status s = WriteBackEndOutputs(out, back_end); !s.ok()) return ExitCodeFor(s);
+  const std::string& staging = transaction->staging_dir();
+  if (Status s = WriteRunOutputs(staging, trajectory, grid, report); !s.ok())
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
+  if (Status s = WriteBackEndOutputs(staging, back_end); !s.ok())
+    return ExitCodeFor(transaction->AsWrittenToDir(s));
+  if (Status s = transaction->Commit(); !s.ok()) return ExitCodeFor(s);
   if (partial) {
     std::fprintf(stderr,
                  "hslam refine: interrupted after %d of %d keyframes; wrote partial outputs to "
                  "%s\n",
                  refined, keyframe_count, out.c_str());
-    return kInterruptedExitCode;
+    return interrupt.exit_code();
   }
   if (!quiet) {
     std::printf("%s: %d scans, %d keyframes of %s refined in %.2f s (%.3f ms/scan)\n",

@@ -148,6 +148,11 @@ ValueSummary SummarizeValues(std::vector<double> values) {
   return summary;
 }
 
+std::vector<std::string> RunOutputNames() {
+  return {"trajectory.tum", "map.pgm",     "map.yaml",  "map.png",
+          "report.json",    "report.html", "graph.g2o", "keyframes.tum"};
+}
+
 Status WriteRunOutputs(const std::string& dir, const Trajectory& trajectory,
                        const mapping::OccupancyGrid& grid, const RunReport& report) {
   Status status = EnsureDirectory(dir);

@@ -52,6 +52,10 @@ struct RunReport {
   std::vector<std::pair<std::string, double>> method_counters;
 };
 
+// Every file map and refine write into their output folder (those of any method: a run
+// replaces all of them, see OutputTransaction).
+std::vector<std::string> RunOutputNames();
+
 // Writes DIR/trajectory.tum, DIR/map.pgm + map.yaml, DIR/map.png (the trajectory drawn on
 // the map), DIR/report.html (the headline numbers, the method's counters and map.png in
 // one self-contained page) and DIR/report.json, each atomically, report.json last.

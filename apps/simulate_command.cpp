@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/output_transaction.h"
 #include "core/builtin_worlds.h"
 #include "core/carmen_writer.h"
 #include "core/file_io.h"
@@ -184,22 +185,28 @@ Status Run(const ArgumentParser& parser) {
     status = WithPrefix(ReadWaypoints(parser.Get("--waypoints"), &world.route));
   if (!status.ok()) return status;
 
+  // DIR is locked and known to be writable before the simulation runs.
+  const std::string out = parser.Get("--out");
+  std::unique_ptr<OutputTransaction> transaction;
+  status = OutputTransaction::Begin(out, {"log.clf", "groundtruth.tum", "world.pgm", "world.yaml"},
+                                    &transaction);
+  if (!status.ok()) return status;
   SimulationResult result;
   status = Simulate(world, options, &result);
   if (!status.ok()) return WithPrefix(status);
 
-  const std::string out = parser.Get("--out");
+  const std::string& staging = transaction->staging_dir();
   const std::string log_path = out + "/log.clf";
   const std::string groundtruth_path = out + "/groundtruth.tum";
   mapping::MapImage map;
   map.image = result.world.ToMapServerImage();
   map.resolution_m = result.world.resolution_m();
   map.origin = Pose2(result.world.origin().x(), result.world.origin().y(), 0.0);
-  status = EnsureDirectory(out);
-  if (status.ok()) status = WriteCarmenLog(log_path, result.log);
-  if (status.ok()) status = WriteTumTrajectory(groundtruth_path, result.groundtruth);
-  if (status.ok()) status = mapping::WriteMapFiles(out + "/world.yaml", map);
-  if (!status.ok()) return status;
+  status = WriteCarmenLog(staging + "/log.clf", result.log);
+  if (status.ok()) status = WriteTumTrajectory(staging + "/groundtruth.tum", result.groundtruth);
+  if (status.ok()) status = mapping::WriteMapFiles(staging + "/world.yaml", map);
+  if (status.ok()) status = transaction->Commit();
+  if (!status.ok()) return transaction->AsWrittenToDir(status);
 
   char summary[256];
   std::snprintf(summary, sizeof(summary),

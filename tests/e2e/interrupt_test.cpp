@@ -1,5 +1,5 @@
 // Ctrl-C during `hslam map`: the run stops, writes the map, trajectory and report of the
-// scans so far (report marked partial) and exits with 130.
+// scans so far (report marked partial) and exits with 128 + the signal (130, 143).
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -81,7 +81,7 @@ TEST(InterruptTest, SigtermWritesPartialOutputsOfLaserOnlyFrontend) {
       {"map", log_path, "--method", "frontend", "--motion", "laser", "--out", dir.File("run")},
       dir.File("stderr.txt"), SIGTERM);
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(WEXITSTATUS(status), 143);
   ExpectPartialOutputs(dir.File("run"));
 }
 

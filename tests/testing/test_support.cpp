@@ -1,14 +1,17 @@
 #include "tests/testing/test_support.h"
 
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace hslam::testing {
 
@@ -67,6 +70,68 @@ int RunHslam(const std::string& arguments, std::string* out, std::string* err) {
   if (raw == -1) return -1;
   if (WIFSIGNALED(raw)) return 128 + WTERMSIG(raw);
   return WEXITSTATUS(raw);
+}
+
+pid_t StartHslam(const std::vector<std::string>& arguments, const std::string& stderr_path,
+                 void (*before_exec)()) {
+  const std::string binary = HslamBinary();
+  std::vector<char*> argv = {const_cast<char*>(binary.c_str())};
+  for (const std::string& a : arguments) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::vector<std::string> environment = {"HSLAM_PROGRESS_INTERVAL_S=0"};
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::string(*e).rfind("HSLAM_PROGRESS_INTERVAL_S=", 0) != 0) environment.push_back(*e);
+  std::vector<char*> envp;
+  for (std::string& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int in = open("/dev/null", O_RDWR);
+    const int err = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || err < 0) _exit(126);
+    dup2(in, 0);
+    dup2(in, 1);
+    dup2(err, 2);
+    if (before_exec != nullptr) before_exec();
+    execve(binary.c_str(), argv.data(), envp.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+bool WaitUntil(pid_t pid, const std::function<bool()>& ready) {
+  while (!ready()) {
+    siginfo_t info = {};
+    if (waitid(P_PID, pid, &info, WEXITED | WNOHANG | WNOWAIT) != 0 || info.si_pid == pid)
+      return ready();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+int WaitForExit(pid_t pid) {
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) return -1;
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return WEXITSTATUS(status);
+}
+
+std::vector<pid_t> ChildrenOf(pid_t pid) {
+  std::vector<pid_t> children;
+  std::error_code ignored;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc", ignored)) {
+    const std::string stat = ReadTextFile(entry.path().string() + "/stat");
+    // "pid (comm) state ppid ...": comm may hold spaces, so read after its last ')'.
+    const std::size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 1));
+    std::string state;
+    long parent = 0;
+    fields >> state >> parent;
+    if (parent == pid && state != "Z") children.push_back(std::stoi(entry.path().filename()));
+  }
+  return children;
 }
 
 ::testing::AssertionResult PoseNear(const Pose2& actual, const Pose2& expected, double xy_tol_m,

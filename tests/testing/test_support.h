@@ -2,8 +2,10 @@
 #define HSLAM_TESTS_TESTING_TEST_SUPPORT_H_
 
 #include <gtest/gtest.h>
+#include <sys/types.h>
 
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,6 +55,20 @@ std::string CorridorLog(int scans);
 // The built hslam binary, and a way to run it: returns the exit code, fills stdout/stderr.
 std::string HslamBinary();
 int RunHslam(const std::string& arguments, std::string* out = nullptr, std::string* err = nullptr);
+
+// Starts the hslam binary with `arguments` (stdin and stdout /dev/null, stderr to
+// `stderr_path`, progress lines at every update) and returns its pid. `before_exec` runs in
+// the child just before exec (resource limits, signal dispositions); it must only make
+// async-signal-safe calls.
+pid_t StartHslam(const std::vector<std::string>& arguments, const std::string& stderr_path,
+                 void (*before_exec)() = nullptr);
+// Waits until `ready()` holds (true) or the process `pid` (not reaped) has ended (false),
+// looking every few milliseconds: never a time limit, which a slow machine could miss.
+bool WaitUntil(pid_t pid, const std::function<bool()>& ready);
+// Waits for `pid` to end; the exit code, or 128 + the signal that killed it.
+int WaitForExit(pid_t pid);
+// The numbers of `pid`'s running child processes (from /proc).
+std::vector<pid_t> ChildrenOf(pid_t pid);
 
 // The number after `"key": ` following each of `path`'s keys in turn, searching from
 // `from` (enough for the fixed layouts hslam writes); NaN when a key is missing.
