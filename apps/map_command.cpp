@@ -194,9 +194,8 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
   } else if (method == "frontend") {
     filter = std::make_unique<frontend::FastSlam>(filter_options);
-    if (Status s =
-            frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
-                                  interrupt.flag(), progress.callback(), nullptr, &track_stats);
+    if (Status s = frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
+                                         interrupt.flag(), progress.callback(), &track_stats);
         !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = filter->BestTrajectory();

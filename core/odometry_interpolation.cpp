@@ -27,4 +27,16 @@ Trajectory OdometryAtScans(const SensorLog& log, int sensor_id) {
   return trajectory;
 }
 
+std::optional<Pose2> StreamOdometry::At(const LaserScan& scan) {
+  std::optional<Pose2> pose = scan.odom_pose;
+  if (!pose && !readings_.empty()) pose = OdometryAt(readings_, scan.time_s);
+  // A later scan (at this time or after) interpolates from the last two readings at or
+  // before this one on: two, so that one at exactly its time still has one before it.
+  const auto after =
+      std::upper_bound(readings_.begin(), readings_.end(), scan.time_s,
+                       [](double t, const OdometryReading& reading) { return t < reading.time_s; });
+  if (after - readings_.begin() > 2) readings_.erase(readings_.begin(), after - 2);
+  return pose;
+}
+
 }  // namespace hslam

@@ -1,6 +1,7 @@
 #ifndef HSLAM_CORE_ODOMETRY_INTERPOLATION_H_
 #define HSLAM_CORE_ODOMETRY_INTERPOLATION_H_
 
+#include <optional>
 #include <vector>
 
 #include "core/sensor_data.h"
@@ -20,6 +21,20 @@ Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s);
 // (interpolating ODOM instead moves aces' rotational error from 2.33 to 2.22 degrees).
 // Other scans get ODOM interpolated at their time. Empty when the log has no odometry.
 Trajectory OdometryAtScans(const SensorLog& log, int sensor_id = 0);
+
+// OdometryAtScans for a time-ordered stream: the readings are added as they come, and a
+// scan gets the pose it carries, else the readings so far interpolated at its time (the
+// last one when none is later yet: a live robot has no later reading). Keeps only the
+// readings that later scans can still need.
+class StreamOdometry {
+ public:
+  void Add(const OdometryReading& reading) { readings_.push_back(reading); }
+  // nullopt when the scan carries no pose and no reading came yet.
+  std::optional<Pose2> At(const LaserScan& scan);
+
+ private:
+  std::vector<OdometryReading> readings_;
+};
 
 }  // namespace hslam
 

@@ -7,20 +7,17 @@
 namespace hslam::frontend {
 namespace {
 
-// The replay's sink: the front end, timed per scan, then the caller's hook.
+// The replay's sink: the front end, timed per scan.
 class FrontEndSink {
  public:
-  FrontEndSink(FrontEnd* front_end, std::vector<double>* scan_ms, const AfterScanHook* after_scan)
-      : front_end_(front_end), scan_ms_(scan_ms), after_scan_(after_scan) {}
+  FrontEndSink(FrontEnd* front_end, std::vector<double>* scan_ms)
+      : front_end_(front_end), scan_ms_(scan_ms) {}
 
   void AddOdometry(const OdometryReading& reading) { front_end_->AddOdometry(reading); }
   void AddImu(const ImuReading& reading) { front_end_->AddImu(reading); }
   Status AddScan(const LaserScan& scan) {
     const Stopwatch stopwatch;
-    const FastSlamInput& input = front_end_->AddScan(scan);
-    if (after_scan_ != nullptr)
-      if (Status s = (*after_scan_)(scans_, scan, input); !s.ok()) return s;
-    ++scans_;
+    front_end_->AddScan(scan);
     if (scan_ms_ != nullptr) scan_ms_->push_back(stopwatch.ElapsedMs());
     return Status::Ok();
   }
@@ -28,8 +25,6 @@ class FrontEndSink {
  private:
   FrontEnd* const front_end_;
   std::vector<double>* const scan_ms_;
-  const AfterScanHook* const after_scan_;
-  int scans_ = 0;
 };
 
 }  // namespace
@@ -47,10 +42,10 @@ Status CheckInputs(const SensorLog& log, MotionSource motion) {
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop,
                    const std::function<void(int done, int total)>* progress,
-                   const AfterScanHook* after_scan, LaserOdometryStats* track_stats) {
+                   LaserOdometryStats* track_stats) {
   if (Status s = CheckInputs(log, filter->options().motion); !s.ok()) return s;
   FrontEnd front_end(laser_odometry, filter);
-  FrontEndSink sink(&front_end, scan_ms, after_scan);
+  FrontEndSink sink(&front_end, scan_ms);
   const Status status = ReplayLog(log, stop, progress, sink);
   if (track_stats != nullptr) *track_stats = front_end.track_stats();
   return status;

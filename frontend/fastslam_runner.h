@@ -17,19 +17,14 @@ namespace hslam::frontend {
 Status CheckInputs(const SensorLog& log, MotionSource motion);
 
 // Replays `log` through a FrontEnd into `filter` (the inputs each motion source needs: see
-// FrontEnd). Records the time per scan in `scan_ms` when given. Stops early,
-// with the scans so far processed, when `stop` becomes true. Fails (nothing processed)
-// when the log lacks what the motion source needs. `progress`, when given, is called
-// after each scan with (scans done, front-laser scans in the log). `after_scan`, when
-// given, is called after the filter took each scan (the hybrid pipeline's hook): a failure
-// it returns ends the run with that status.
-using AfterScanHook =
-    std::function<Status(int scan_number, const LaserScan& scan, const FastSlamInput& input)>;
+// FrontEnd). Records the time per scan in `scan_ms` when given. Stops early, with the
+// scans so far processed, when `stop` becomes true. Fails (nothing processed) when the log
+// lacks what the motion source needs. `progress`, when given, is called after each scan
+// with (scans done, front-laser scans in the log); `track_stats` gets the laser odometry's.
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, std::vector<double>* scan_ms = nullptr,
                    const std::atomic<bool>* stop = nullptr,
                    const std::function<void(int done, int total)>* progress = nullptr,
-                   const AfterScanHook* after_scan = nullptr,
                    LaserOdometryStats* track_stats = nullptr);
 
 }  // namespace hslam::frontend

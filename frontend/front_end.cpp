@@ -1,9 +1,5 @@
 #include "frontend/front_end.h"
 
-#include <algorithm>
-
-#include "core/odometry_interpolation.h"
-
 namespace hslam::frontend {
 namespace {
 
@@ -25,28 +21,16 @@ FrontEnd::FrontEnd(const LaserOdometryOptions& laser_odometry, FastSlam* filter)
       odometry_(ForMotion(laser_odometry, motion_)) {}
 
 void FrontEnd::AddOdometry(const OdometryReading& reading) {
-  if (motion_ == MotionSource::kOdometry) wheel_.push_back(reading);
+  if (motion_ == MotionSource::kOdometry) wheel_.Add(reading);
 }
 
 void FrontEnd::AddImu(const ImuReading& reading) {
   if (uses_imu_) imu_.AddReading(reading);
 }
 
-std::optional<Pose2> FrontEnd::WheelPoseAt(const LaserScan& scan) {
-  if (motion_ != MotionSource::kOdometry) return std::nullopt;
-  std::optional<Pose2> pose = scan.odom_pose;
-  if (!pose && !wheel_.empty()) pose = OdometryAt(wheel_, scan.time_s);
-  // Later scans need nothing before the last reading at or before this one.
-  const auto after =
-      std::upper_bound(wheel_.begin(), wheel_.end(), scan.time_s,
-                       [](double t, const OdometryReading& reading) { return t < reading.time_s; });
-  if (after - wheel_.begin() > 1) wheel_.erase(wheel_.begin(), after - 1);
-  return pose;
-}
-
 const FastSlamInput& FrontEnd::AddScan(const LaserScan& scan) {
   input_ = FastSlamInput{};
-  input_.odometry = WheelPoseAt(scan);
+  if (motion_ == MotionSource::kOdometry) input_.odometry = wheel_.At(scan);
   if (uses_imu_ && filter_->stats().updates != updates_seen_) {
     // The filter's speed replaces the integrated one after every update (feedback).
     updates_seen_ = filter_->stats().updates;

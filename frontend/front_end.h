@@ -4,6 +4,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/odometry_interpolation.h"
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 #include "frontend/fastslam.h"
@@ -37,15 +38,12 @@ class FrontEnd {
   const LaserOdometryStats& track_stats() const { return odometry_.stats(); }
 
  private:
-  std::optional<Pose2> WheelPoseAt(const LaserScan& scan);
-
   FastSlam* const filter_;
   const MotionSource motion_;
   const bool uses_imu_;
   LaserOdometry odometry_;
   ImuIntegrator imu_;
-  // The odometry readings from the last one at or before the last scan on.
-  std::vector<OdometryReading> wheel_;
+  StreamOdometry wheel_;  // motion source odometry only
   int updates_seen_ = 0;
   FastSlamInput input_;
 };

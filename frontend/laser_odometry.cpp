@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "core/log_replay.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
 #include "frontend/motion_fusion.h"
@@ -221,28 +222,26 @@ Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& op
                             LaserOdometryStats* stats, std::vector<double>* scan_ms,
                             const std::atomic<bool>* stop,
                             const std::function<void(int done, int total)>* progress) {
-  LaserOdometry odometry(options);
-  const Trajectory wheel = OdometryAtScans(log);  // empty without odometry
-  Trajectory trajectory;
-  trajectory.reserve(log.scans.size());
+  // The replay's sink: each scan with the wheel odometry at its time, timed.
+  struct Sink {
+    LaserOdometry odometry;
+    StreamOdometry wheel;
+    Trajectory trajectory;
+    std::vector<double>* scan_ms;
+    void AddOdometry(const OdometryReading& reading) { wheel.Add(reading); }
+    void AddImu(const ImuReading&) {}
+    Status AddScan(const LaserScan& scan) {
+      const Stopwatch stopwatch;
+      trajectory.push_back({scan.time_s, odometry.Process(scan, wheel.At(scan))});
+      if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
+      return Status::Ok();
+    }
+  } sink{LaserOdometry(options), {}, {}, scan_ms};
+  sink.trajectory.reserve(log.scans.size());
   if (scan_ms != nullptr) scan_ms->reserve(log.scans.size());
-  size_t index = 0;
-  int total = 0;
-  if (progress != nullptr)
-    for (const LaserScan& scan : log.scans) total += scan.sensor_id == 0 ? 1 : 0;
-  for (const LaserScan& scan : log.scans) {
-    if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
-    if (scan.sensor_id != 0) continue;
-    const Stopwatch stopwatch;
-    std::optional<Pose2> wheel_pose;
-    if (index < wheel.size()) wheel_pose = wheel[index].pose;
-    ++index;
-    trajectory.push_back({scan.time_s, odometry.Process(scan, wheel_pose)});
-    if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
-    if (progress != nullptr) (*progress)(static_cast<int>(index), total);
-  }
-  *stats = odometry.stats();
-  return trajectory;
+  ReplayLog(log, stop, progress, sink);
+  *stats = sink.odometry.stats();
+  return std::move(sink.trajectory);
 }
 
 }  // namespace hslam::frontend

@@ -4,6 +4,7 @@ hslam_add_test_suite(core_tests
   carmen_writer_test.cpp
   trajectory_io_test.cpp
   g2o_io_test.cpp
+  odometry_interpolation_test.cpp
   file_io_test.cpp
   shared_logs_test.cpp
   world_test.cpp
