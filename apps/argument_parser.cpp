@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <sstream>
+#include <string_view>
 
 namespace hslam::apps {
 
@@ -37,8 +38,19 @@ const ArgumentParser::Option* ArgumentParser::Find(const std::string& name) cons
 
 Status ArgumentParser::Parse(int argc, char** argv, int first) {
   const std::string prefix = "hslam " + command_ + ": ";
+  bool options_ended = false;
   for (int i = first; i < argc; ++i) {
     std::string arg = argv[i];
+    if (options_ended) {
+      if (positional_values_.size() >= positionals_.size())
+        return Status::InvalidInput(prefix + "unexpected argument '" + arg + "' (see --help)");
+      positional_values_.push_back(arg);
+      continue;
+    }
+    if (arg == "--") {  // what follows is positional, even if it starts with "--"
+      options_ended = true;
+      continue;
+    }
     if (arg == "--help" || arg == "-h") {
       help_requested_ = true;
       return Status::Ok();
@@ -53,14 +65,19 @@ Status ArgumentParser::Parse(int argc, char** argv, int first) {
       Option* option = const_cast<Option*>(Find(arg));
       if (option == nullptr)
         return Status::InvalidInput(prefix + "unknown option '" + arg + "' (see --help)");
+      if (option->value && !option->repeated)
+        return Status::InvalidInput(prefix + arg + " given twice");
       if (option->value_name.empty()) {
         if (inline_value) return Status::InvalidInput(prefix + arg + " takes no value");
         option->value = "true";
         continue;
       }
+      // "--out --quiet" forgot the folder: a value that looks like an option must be
+      // given inline ("--out=--odd-name").
+      const bool next_is_value = i + 1 < argc && std::string_view(argv[i + 1]).substr(0, 2) != "--";
       if (inline_value) {
         option->value = *inline_value;
-      } else if (i + 1 < argc) {
+      } else if (next_is_value) {
         option->value = argv[++i];
       } else {
         return Status::InvalidInput(prefix + arg + " needs a value (" + option->value_name + ")");

@@ -29,6 +29,9 @@ Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& opt
   if (Status s = ReadCarmenLog(path, options, log); !s.ok()) return s;
   if (log->skipped_lines > 0 && !quiet) {
     for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
+    const std::size_t unshown = static_cast<std::size_t>(log->skipped_lines) - log->warnings.size();
+    if (unshown > 0)
+      std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
     std::cerr << "warning: " << log->skipped_lines << " bad lines skipped in " << path << "\n";
   }
   if (log->reordered_messages > 0 && !quiet)

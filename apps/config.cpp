@@ -952,7 +952,12 @@ Status LoadConfigFile(const std::string& path, HslamConfig* config) {
     return Status::InvalidInput(path + ": is a directory, not a configuration file");
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    const std::vector<YAML::Node> documents = YAML::LoadAllFromFile(path);
+    // A second document ("---") would be ignored without a word: refuse it.
+    if (documents.size() > 1)
+      return Status::InvalidInput(path + ": holds " + std::to_string(documents.size()) +
+                                  " YAML documents; a configuration is one");
+    if (!documents.empty()) root = documents.front();
   } catch (const YAML::BadFile&) {
     return Status::InvalidInput(path + ": cannot read the configuration file");
   } catch (const YAML::Exception& e) {

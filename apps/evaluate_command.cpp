@@ -47,7 +47,7 @@ void PrintRelationStatistics(const std::string& label, const RelationErrorStatis
 }
 
 int EvaluateRelationsFile(const std::string& trajectory_path, const Trajectory& trajectory,
-                          const std::string& relations_path, bool as_json) {
+                          const std::string& relations_path, bool as_json, bool allow_partial) {
   std::vector<evaluation::Relation> relations;
   const Status status = evaluation::ReadRelations(relations_path, &relations);
   if (!status.ok()) return ExitCodeFor(status);
@@ -58,6 +58,15 @@ int EvaluateRelationsFile(const std::string& trajectory_path, const Trajectory& 
         Format("%s%s: matches none of the %d relations of %s (no pose within %g s of t1 and t2)",
                kPrefix, trajectory_path.c_str(), result.relations, relations_path.c_str(),
                options.max_time_difference_s)));
+  }
+  if (2 * result.all.count < result.relations && !allow_partial) {
+    // A run that covers a small part of the log (an interrupted one, a slice) would be
+    // scored on its easiest part: say so, unless asked for.
+    return ExitCodeFor(Status::InvalidInput(
+        Format("%s%s: matches only %d of the %d relations of %s; score it anyway with "
+               "--allow-partial",
+               kPrefix, trajectory_path.c_str(), result.all.count, result.relations,
+               relations_path.c_str())));
   }
   if (as_json) {
     JsonWriter json;
@@ -156,6 +165,8 @@ int RunEvaluateCommand(int argc, char** argv) {
   parser.AddOption("--relations", "R", "relations file (t1 t2 x y z roll pitch yaw per line)");
   parser.AddOption("--groundtruth", "G.tum", "ground-truth trajectory (TUM format)");
   parser.AddFlag("--json", "print one JSON document instead of the table");
+  parser.AddFlag("--allow-partial",
+                 "score a trajectory that matches under half of the relations (refused otherwise)");
   const int exit_code = ParseOrExit(parser, argc, argv);
   if (exit_code >= 0) return exit_code;
   if (parser.Has("--relations") == parser.Has("--groundtruth")) {
@@ -168,7 +179,8 @@ int RunEvaluateCommand(int argc, char** argv) {
   if (!status.ok()) return ExitCodeFor(status);
   const bool as_json = parser.Has("--json");
   if (parser.Has("--relations")) {
-    return EvaluateRelationsFile(trajectory_path, trajectory, parser.Get("--relations"), as_json);
+    return EvaluateRelationsFile(trajectory_path, trajectory, parser.Get("--relations"), as_json,
+                                 parser.Has("--allow-partial"));
   }
   return EvaluateGroundTruth(trajectory_path, trajectory, parser.Get("--groundtruth"), as_json);
 }

@@ -63,10 +63,15 @@ int RunInfoCommand(int argc, char** argv) {
                 log.odometry_from_scans ? " (from the laser messages: no ODOM lines)" : "");
   std::printf("imu:           %s\n",
               log.imu.empty() ? "none" : (std::to_string(log.imu.size()) + " readings").c_str());
+  if (log.reordered_messages > 0)
+    std::printf("reordered:     %d messages whose time stamps went backwards, put in time order\n",
+                log.reordered_messages);
   if (log.skipped_lines > 0) {
     std::printf("skipped lines: %d\n", log.skipped_lines);
     for (const std::string& warning : log.warnings)
       std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    const std::size_t unshown = static_cast<std::size_t>(log.skipped_lines) - log.warnings.size();
+    if (unshown > 0) std::fprintf(stderr, "warning: ... and %zu more\n", unshown);
   }
   return 0;
 }

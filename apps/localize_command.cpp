@@ -235,6 +235,15 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (Status s = mapping::ReadMapFiles(map_path, &map); !s.ok()) return ExitCodeFor(s);
   if (std::string why; !frontend::MonteCarloLocalization::IsUsableMap(map, options, &why))
     return ExitCodeFor(Status::InvalidInput(map_path + ": " + why));
+  if (!global) {
+    // Tracking from a pose off the map has nothing to match against: a typo, not a start.
+    const cv::Point2d pixel = mapping::WorldToPixel(map, initial.translation());
+    if (!(pixel.x >= 0.0 && pixel.y >= 0.0 && pixel.x < map.image.cols && pixel.y < map.image.rows))
+      return ExitCodeFor(Status::InvalidInput(std::string(kPrefix) + "--initial " +
+                                              parser.Get("--initial") + " lies outside the map " +
+                                              map_path + " (" + std::to_string(map.image.cols) +
+                                              " x " + std::to_string(map.image.rows) + " cells)"));
+  }
 
   const CarmenReaderOptions& reader_options = config.reader;
   SensorLog log;

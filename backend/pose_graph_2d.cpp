@@ -236,7 +236,7 @@ bool PoseGraphOptions::IsValid(std::string* why) const {
     return fail("initial_trust_region_radius must be finite and positive");
   if (!std::isfinite(loop_loss_scale) || loop_loss_scale <= 0.0)
     return fail("loop_loss_scale must be finite and positive");
-  if (num_threads < 1) return fail("num_threads must be at least 1");
+  if (num_threads < 1 || num_threads > 256) return fail("num_threads must be in [1, 256]");
   if (linear_initial_guess_min_nodes < 0)
     return fail("linear_initial_guess_min_nodes must be non-negative");
   std::string solver_error;

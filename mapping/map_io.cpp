@@ -9,8 +9,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
 #include <string_view>
 #include <vector>
 
@@ -169,10 +171,17 @@ Status ReadImage(const std::string& path, const std::string& where, cv::Mat* ima
         where + "image " + path + ": header claims " + std::to_string(cols) + " x " +
         std::to_string(rows) + " pixels; each side must be 1.." + std::to_string(kMaxMapImageSide));
   }
-  try {
-    *image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-  } catch (const cv::Exception&) {
-    image->release();
+  {
+    // OpenCV prints its own decoder errors to std::cerr ("imread_(…): can't read data: …")
+    // before returning an empty image; the one line the user gets is ours, below.
+    std::ostringstream swallowed;
+    std::streambuf* const cerr_buffer = std::cerr.rdbuf(swallowed.rdbuf());
+    try {
+      *image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+    } catch (const cv::Exception&) {
+      image->release();
+    }
+    std::cerr.rdbuf(cerr_buffer);
   }
   if (image->empty())
     return Status::InvalidInput(where + "image " + path + ": cannot be decoded as PGM or PNG");

@@ -62,6 +62,22 @@ TEST(ArgumentParserTest, UsageErrorsAreInvalidInputWithReason) {
   EXPECT_NE(status.message().find("unexpected argument 'b'"), std::string::npos);
   status = error_of({"hslam", "map", "a", "--out", "d", "--quiet=yes"});
   EXPECT_NE(status.message().find("takes no value"), std::string::npos);
+  // An option given twice, and a forgotten value before the next option.
+  status = error_of({"hslam", "map", "a", "--out", "x", "--out", "y"});
+  EXPECT_NE(status.message().find("--out given twice"), std::string::npos) << status.message();
+  status = error_of({"hslam", "map", "a", "--out", "--quiet"});
+  EXPECT_NE(status.message().find("--out needs a value"), std::string::npos) << status.message();
+}
+
+// "--" ends the options: a log whose name starts with "--" is still a log; and a value
+// that looks like an option can be given inline.
+TEST(ArgumentParserTest, DoubleDashEndsOptionsAndInlineValuesMayLookLikeOptions) {
+  ArgumentParser parser = MakeParser();
+  Argv args({"hslam", "map", "--out=--odd", "--quiet", "--", "--log.clf"});
+  ASSERT_TRUE(parser.Parse(args.argc(), args.argv(), 2).ok());
+  EXPECT_EQ(parser.Positional(0), "--log.clf");
+  EXPECT_EQ(parser.Get("--out"), "--odd");
+  EXPECT_TRUE(parser.Has("--quiet"));
 }
 
 TEST(ArgumentParserTest, RejectsMalformedNumbers) {

@@ -229,6 +229,16 @@ TEST(ConfigTest, BadFilesAndInvalidValuesAreInvalidInput) {
   status = LoadConfigFile(dir.File("missing.yaml"), &config);
   EXPECT_EQ(status.code(), Status::Code::kInvalidInput);
   EXPECT_TRUE(Contains(status.message(), "missing.yaml")) << status.message();
+  // A second document would be ignored without a word; a lone one (and an empty file) loads.
+  status = LoadText(dir, "frontend:\n  energy_c: 50\n---\nfrontend:\n  energy_c: 70\n", &config);
+  EXPECT_EQ(status.code(), Status::Code::kInvalidInput);
+  EXPECT_TRUE(Contains(status.message(), "holds 2 YAML documents")) << status.message();
+  HslamConfig fresh;
+  const Status one = LoadText(dir, "---\nfrontend:\n  energy_c: 50\n", &fresh);
+  EXPECT_TRUE(one.ok()) << one.message();
+  EXPECT_EQ(fresh.frontend.energy_c, 50.0);
+  const Status empty = LoadText(dir, "", &fresh);
+  EXPECT_TRUE(empty.ok()) << empty.message();
 }
 
 TEST(ConfigTest, OverridesParseNestedKeysAndRejectBadOnes) {

@@ -124,6 +124,8 @@ TEST(PoseGraphOptionsTest, DefaultsAreValidAndBadValuesNamed) {
   options = PoseGraphOptions();
   options.num_threads = 0;
   expect_invalid(options, "num_threads");
+  options.num_threads = 1000;  // no machine has that many cores to give one graph
+  expect_invalid(options, "num_threads");
   options = PoseGraphOptions();
   options.linear_initial_guess_min_nodes = -1;
   expect_invalid(options, "linear_initial_guess_min_nodes");

@@ -89,6 +89,25 @@ TEST(BadInputTest, BadLinesAreCountedAndStrictModeStopsAtTheFirst) {
                      "bad.clf:" + std::to_string(first_bad_line) + ":");
 }
 
+// Past the first 20, the bad lines are counted, not listed: one "... and N more" line.
+TEST(BadInputTest, ManyBadLinesAreListedTwentyAndCountedBeyond) {
+  TemporaryDirectory dir;
+  std::string text = GoodLines(10);
+  for (int i = 0; i < 35; ++i) text += "BOGUS " + std::to_string(i) + "\n";
+  text += GoodLines(3);
+  WriteTextFile(dir.File("many.clf"), text);
+  std::string out, err;
+  ASSERT_EQ(RunHslam("info " + dir.File("many.clf"), &out, &err), 0) << err;
+  EXPECT_NE(out.find("skipped lines: 35"), std::string::npos) << out;
+  EXPECT_EQ(CountLines(err), 21) << err;
+  EXPECT_NE(err.find("... and 15 more"), std::string::npos) << err;
+  ASSERT_EQ(RunHslam("map " + dir.File("many.clf") + " --method odometry --out " + dir.File("o"),
+                     &out, &err),
+            0)
+      << err;
+  EXPECT_NE(err.find("... and 15 more (skipped_lines in report.json)"), std::string::npos) << err;
+}
+
 TEST(BadInputTest, UsageErrorsExitTwo) {
   ExpectOneLineError("info", "missing LOG");
   ExpectOneLineError("map somewhere.clf", "missing --out");

@@ -57,6 +57,27 @@ TEST_F(EvaluateCommandTest, PrintsRelationStatistics) {
   EXPECT_NE(out.find("squared: trans 0.05 ± 0.0565685 m^2"), std::string::npos) << out;
 }
 
+// A trajectory that matches under half of the relations (an interrupted run) is refused
+// unless asked for.
+TEST_F(EvaluateCommandTest, UnderHalfOfTheRelationsIsRefusedUnlessAllowed) {
+  const std::string sparse = directory_.File("sparse.relations");
+  WriteTextFile(sparse,
+                "100.0 101.0 1 0 0 0 0 0\n"
+                "200.0 201.0 1 0 0 0 0 0\n"
+                "300.0 301.0 1 0 0 0 0 0\n");
+  std::string out, err;
+  EXPECT_EQ(RunHslam("evaluate --trajectory " + trajectory_ + " --relations " + sparse, &out, &err),
+            2);
+  EXPECT_NE(err.find("matches only 1 of the 3 relations"), std::string::npos) << err;
+  EXPECT_NE(err.find("--allow-partial"), std::string::npos) << err;
+  ASSERT_EQ(
+      RunHslam("evaluate --allow-partial --trajectory " + trajectory_ + " --relations " + sparse,
+               &out, &err),
+      0)
+      << err;
+  EXPECT_NE(out.find("relations: 1 used, 2 unmatched"), std::string::npos) << out;
+}
+
 TEST_F(EvaluateCommandTest, JsonHasTheRelationStatistics) {
   std::string out, err;
   ASSERT_EQ(RunHslam("evaluate --json --trajectory " + trajectory_ + " --relations " + relations_,

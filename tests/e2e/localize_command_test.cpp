@@ -236,6 +236,8 @@ TEST_F(LocalizeCommandTest, BadArgumentsAreOneLineErrors) {
   for (const char* pose : {"1,2", "1,2,3,4", "a,b,c", "1;2;3", "1,2,nan"})
     ExpectOneLineError(run + "--map " + Map() + " --initial '" + pose + "'",
                        "--initial needs x,y,theta");
+  // A start off the map: 1 km away.
+  ExpectOneLineError(run + "--map " + Map() + " --initial 1000,1000,0", "lies outside the map");
   ExpectOneLineError(run + "--map " + Map() + " --global --particles 0", "--particles");
   ExpectOneLineError(run + "--map " + Map() + " --global --particles many", "--particles");
   ExpectOneLineError(run + "--global", "--map");

@@ -239,6 +239,17 @@ TEST_F(MapIoTest, ImageProblemsAreNamed) {
   EXPECT_NE(message.find("directory"), std::string::npos) << message;
 }
 
+// A truncated image gives our one line and nothing else on stderr (OpenCV prints its own
+// decoder error there unless it is kept quiet).
+TEST_F(MapIoTest, ATruncatedImageIsOurLineAlone) {
+  WriteTextFile(dir_.File("cut.pgm"), std::string("P5\n20 10\n255\n") + std::string(50, 'x'));
+  ::testing::internal::CaptureStderr();
+  const std::string message = ReadError(YamlWith("image", "image: cut.pgm"));
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(message.find("cut.pgm: cannot be decoded"), std::string::npos) << message;
+  EXPECT_EQ(printed, "");
+}
+
 TEST_F(MapIoTest, WriterRejectsBadMaps) {
   MapImage map = SampleMap();
   map.resolution_m = -1.0;
