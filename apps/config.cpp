@@ -995,8 +995,9 @@ Status ValidateConfig(const HslamConfig& config, const std::string& source) {
     return Status::InvalidInput(source + ": " + section + ": " + why);
   };
   if (!config.laser_odometry.IsValid(&why)) return fail("psm/laser_odometry");
-  if (!config.FilterOptions().IsValid(&why)) return fail("frontend");
+  // The grid first: the filter and the back end hold copies of it.
   if (!config.grid.IsValid(&why)) return fail("grid");
+  if (!config.FilterOptions().IsValid(&why)) return fail("frontend");
   if (!config.HybridOptions().IsValid(&why)) return fail("backend");
   if (!config.localization.IsValid(&why)) return fail("localization");
   if (config.reader.max_kept_warnings < 0) {

@@ -72,7 +72,7 @@ Status AssembleMapConfig(const ArgumentParser& parser, HslamConfig* config) {
   }
   if (parser.Has("--strict")) config->reader.strict = true;
   if (std::string why; !config->grid.IsValid(&why))
-    return Status::InvalidInput("hslam map: " + why);
+    return Status::InvalidInput("hslam map: grid: " + why);
   if (std::string why; !config->FilterOptions().IsValid(&why))
     return Status::InvalidInput("hslam map: " + why);
   return Status::Ok();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <atomic>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -20,6 +21,13 @@ constexpr Value kUpdateMarker = 0x8000;
 constexpr int kGrowMarginTiles = 4;
 // Longest ray, in cells (410 m at 5 cm): bounds the per-scan tile window of InsertScan.
 constexpr int kMaxRangeCells = 8192;
+
+// "8.192 m": the shortest text that reads back as the value.
+std::string FormatMetres(double value) {
+  char buffer[32];
+  const auto [end, error] = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, error == std::errc() ? end : buffer) + " m";
+}
 constexpr double kMaxCellCoordinate = double{1 << 30};
 // A laser farther than this from the world origin is treated as a diverged pose.
 constexpr double kMaxWorldCoordinateM = 1e7;
@@ -103,8 +111,10 @@ bool OccupancyGridOptions::IsValid(std::string* why) const {
   if (!(miss_log_odds < 0.0 && miss_log_odds >= min_log_odds - max_log_odds))
     return fail("miss_log_odds must be < 0 and at least min_log_odds - max_log_odds");
   if (!(max_range_m > 0.0 && max_range_m <= kMaxRangeCells * resolution_m))
-    return fail("max_range_m must be > 0 and at most " + std::to_string(kMaxRangeCells) +
-                " cells (" + std::to_string(kMaxRangeCells * resolution_m) + " m)");
+    return fail("max_range_m (" + FormatMetres(max_range_m) + ") must be > 0 and at most " +
+                std::to_string(kMaxRangeCells) + " cells of resolution_m (" +
+                FormatMetres(resolution_m) + "): " + FormatMetres(kMaxRangeCells * resolution_m) +
+                "; coarsen resolution_m or lower max_range_m");
   if (!(no_return_clear_m >= 0.0)) return fail("no_return_clear_m must be >= 0");
   if (!(miss_margin_m >= 0.0 && miss_margin_m <= max_range_m))
     return fail("miss_margin_m must be in [0, max_range_m]");

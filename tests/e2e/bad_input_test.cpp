@@ -108,6 +108,17 @@ TEST(BadInputTest, ManyBadLinesAreListedTwentyAndCountedBeyond) {
   EXPECT_NE(err.find("... and 15 more (skipped_lines in report.json)"), std::string::npos) << err;
 }
 
+// A grid option out of range names its key, its value and the limit it breaks.
+TEST(BadInputTest, GridLimitsNameTheKeyAndTheLimit) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("ok.clf"), GoodLines(5));
+  const std::string map = "map " + dir.File("ok.clf") + " --out " + dir.File("o") + " ";
+  ExpectOneLineError(map + "--resolution 0.001",
+                     "grid: max_range_m (30 m) must be > 0 and at most 8192 cells of "
+                     "resolution_m (0.001 m): 8.192 m");
+  ExpectOneLineError(map + "--set grid.resolution_m=0", "--set: grid: resolution_m must be");
+}
+
 TEST(BadInputTest, UsageErrorsExitTwo) {
   ExpectOneLineError("info", "missing LOG");
   ExpectOneLineError("map somewhere.clf", "missing --out");
