@@ -34,6 +34,12 @@ Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& opt
       std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
     std::cerr << "warning: " << log->skipped_lines << " bad lines skipped in " << path << "\n";
   }
+  if (log->odometry_jumps > 0 && !quiet) {
+    for (const std::string& warning : log->jump_warnings)
+      std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log->odometry_jumps << " odometry jumps taken as no motion in "
+              << path << "\n";
+  }
   if (log->reordered_messages > 0 && !quiet)
     std::cerr << "warning: " << log->reordered_messages
               << " messages with time stamps going backwards were put in time order in " << path

@@ -734,6 +734,9 @@ void Schema::AddGrid(mapping::OccupancyGridOptions* o) {
   Number("max_log_odds", &o->max_log_odds, "Upper clamp of a cell's log-odds; |limit| < 4.");
   Number("max_range_m", &o->max_range_m,
          "Returns beyond this are no-returns; no ray is traced further (metres, <= 8192 cells).");
+  Number("max_extent_m", &o->max_extent_m,
+         "A run whose map would span more than this a side (metres) is refused, naming the "
+         "scan.");
   Number("no_return_clear_m", &o->no_return_clear_m,
          "No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.");
   Number("miss_margin_m", &o->miss_margin_m,
@@ -840,6 +843,9 @@ void Schema::AddReader(CarmenReaderOptions* o) {
           "Fail on the first bad line instead of skipping it with a warning (--strict).");
   Integer("max_kept_warnings", &o->max_kept_warnings,
           "How many skipped-line warnings are kept verbatim (and printed).");
+  Number("max_odometry_speed_mps", &o->max_odometry_speed_mps,
+         "Odometry moving faster than this (m/s) jumped: taken as no motion, with a warning "
+         "(0: off).");
 }
 
 // ---- Loading.
@@ -1002,6 +1008,10 @@ Status ValidateConfig(const HslamConfig& config, const std::string& source) {
   if (!config.localization.IsValid(&why)) return fail("localization");
   if (config.reader.max_kept_warnings < 0) {
     why = "max_kept_warnings must be >= 0";
+    return fail("reader");
+  }
+  if (!(config.reader.max_odometry_speed_mps >= 0.0)) {
+    why = "max_odometry_speed_mps must be >= 0";
     return fail("reader");
   }
   return Status::Ok();

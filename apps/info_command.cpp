@@ -63,6 +63,11 @@ int RunInfoCommand(int argc, char** argv) {
                 log.odometry_from_scans ? " (from the laser messages: no ODOM lines)" : "");
   std::printf("imu:           %s\n",
               log.imu.empty() ? "none" : (std::to_string(log.imu.size()) + " readings").c_str());
+  if (log.odometry_jumps > 0) {
+    std::printf("odometry jumps: %d, taken as no motion\n", log.odometry_jumps);
+    for (const std::string& warning : log.jump_warnings)
+      std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  }
   if (log.reordered_messages > 0)
     std::printf("reordered:     %d messages whose time stamps went backwards, put in time order\n",
                 log.reordered_messages);

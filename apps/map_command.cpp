@@ -227,6 +227,8 @@ int RunMapCommand(int argc, char** argv) {
   // An interrupted run maps the scans it placed.
   const std::vector<const LaserScan*> mapped_scans(
       scans.begin(), scans.begin() + std::min(scans.size(), trajectory.size()));
+  if (Status s = mapping::CheckMapExtent(trajectory, grid_options); !s.ok())
+    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
   std::vector<double> insert_ms;
   // A filter stopped before its first scan has no map yet: the empty grid is written.
   mapping::OccupancyGrid grid =
@@ -245,6 +247,7 @@ int RunMapCommand(int argc, char** argv) {
   report.scans_processed = static_cast<int>(trajectory.size());
   report.partial = partial;
   report.skipped_lines = log.skipped_lines;
+  report.odometry_jumps = log.odometry_jumps;
   report.reordered_messages = log.reordered_messages;
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);

@@ -221,6 +221,8 @@ int RunRefineCommand(int argc, char** argv) {
 
   const Trajectory trajectory = PlaceEarlierScans(earlier, back_end, mapped_scans);
   const std::vector<const LaserScan*> mapped(scans.begin(), scans.begin() + mapped_scans);
+  if (Status s = mapping::CheckMapExtent(trajectory, config.grid); !s.ok())
+    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
   const mapping::OccupancyGrid grid =
       mapping::BuildMapFromTrajectory(mapped, trajectory, config.grid);
 
@@ -233,6 +235,7 @@ int RunRefineCommand(int argc, char** argv) {
   report.scans_processed = mapped_scans;
   report.partial = partial;
   report.skipped_lines = log.skipped_lines;
+  report.odometry_jumps = log.odometry_jumps;
   report.reordered_messages = log.reordered_messages;
   report.log_duration_s = log.Duration();
   report.per_scan = Summarize(scan_ms);

@@ -33,6 +33,7 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map,
   json.Key("scans_read").Value(report.scans_read);
   json.Key("scans_processed").Value(report.scans_processed);
   json.Key("skipped_lines").Value(report.skipped_lines);
+  json.Key("odometry_jumps").Value(report.odometry_jumps);
   json.Key("reordered_messages").Value(report.reordered_messages);
   json.Key("log_duration_s").Value(report.log_duration_s);
   json.Key("wall_time_s").Value(report.wall_time_s);

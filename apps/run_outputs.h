@@ -34,6 +34,7 @@ struct RunReport {
   int scans_read = 0;
   int scans_processed = 0;
   int skipped_lines = 0;
+  int odometry_jumps = 0;  // taken as no motion (reader.max_odometry_speed_mps)
   int reordered_messages = 0;
   double log_duration_s = 0.0;
   double wall_time_s = 0.0;

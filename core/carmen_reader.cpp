@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 
 #include "core/line_reader.h"
@@ -263,6 +264,46 @@ void ResolveLegacyLaserParameters(SensorLog* log) {
 
 }  // namespace
 
+namespace {
+
+// Re-bases odometry poses, in file order, past jumps faster than a robot drives: the jump
+// becomes no motion, and every later pose is moved by the same rigid offset, so the
+// motion after the jump is kept (and a spike's return jump undoes its offset).
+class OdometryJumpFilter {
+ public:
+  explicit OdometryJumpFilter(double max_speed_mps) : max_speed_mps_(max_speed_mps) {}
+
+  // Re-bases *pose (at time_s); returns the jump (metres) when it was one, else 0.
+  double Apply(double time_s, Pose2* pose) {
+    Pose2 corrected = offset_ * *pose;
+    double jump = 0.0;
+    if (last_ && max_speed_mps_ > 0.0) {
+      // Stamps may step back or repeat (reordered messages): a tenth of a second at least.
+      const double dt = std::max(std::abs(time_s - last_time_s_), kMinIntervalS);
+      const double distance = (corrected.translation() - last_->translation()).norm();
+      if (distance > kMinJumpM && distance > max_speed_mps_ * dt) {
+        offset_ = Pose2(last_->x, last_->y, corrected.yaw) * pose->Inverse();
+        jump = distance;
+        corrected = offset_ * *pose;
+      }
+    }
+    *pose = corrected;
+    last_ = corrected;
+    last_time_s_ = time_s;
+    return jump;
+  }
+
+ private:
+  static constexpr double kMinIntervalS = 0.1;
+  static constexpr double kMinJumpM = 1.0;
+  const double max_speed_mps_;
+  Pose2 offset_;
+  std::optional<Pose2> last_;
+  double last_time_s_ = 0.0;
+};
+
+}  // namespace
+
 Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log) {
   *log = SensorLog();
   std::unique_ptr<LineReader> reader;
@@ -274,6 +315,31 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
   tokens.reserve(512);
   std::string why;
   int lines = 0;
+  OdometryJumpFilter jumps(options.max_odometry_speed_mps);
+  // Re-bases the pose of the message just read, if it carries one, and warns of a jump.
+  const auto check_jump = [&](std::size_t odometry_before, std::size_t scans_before) {
+    Pose2* pose = nullptr;
+    double time_s = 0.0;
+    if (log->odometry.size() > odometry_before) {
+      pose = &log->odometry.back().pose;
+      time_s = log->odometry.back().time_s;
+    } else if (log->scans.size() > scans_before && log->scans.back().odom_pose) {
+      pose = &*log->scans.back().odom_pose;
+      time_s = log->scans.back().time_s;
+    }
+    if (pose == nullptr) return;
+    const double jump = jumps.Apply(time_s, pose);
+    if (jump <= 0.0) return;
+    ++log->odometry_jumps;
+    if (static_cast<int>(log->jump_warnings.size()) < options.max_kept_warnings) {
+      char text[160];
+      std::snprintf(text, sizeof(text),
+                    "odometry jumps %.6g m, faster than %.6g m/s: taken as no motion", jump,
+                    options.max_odometry_speed_mps);
+      log->jump_warnings.push_back(path + ":" + std::to_string(reader->line_number()) + ": " +
+                                   text);
+    }
+  };
   while (reader->Next(&line)) {
     ++lines;
     Tokenize(line, &tokens);
@@ -284,8 +350,10 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
       continue;
     }
     LineParser parser(tokens, log);
+    const std::size_t odometry_before = log->odometry.size(), scans_before = log->scans.size();
     if (parser.Parse(&why)) {
       ++log->message_counts[std::string(type)];
+      check_jump(odometry_before, scans_before);
       continue;
     }
     const std::string message =

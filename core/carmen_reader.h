@@ -13,6 +13,10 @@ struct CarmenReaderOptions {
   bool strict = false;
   // How many skipped-line warnings are kept verbatim in SensorLog::warnings.
   int max_kept_warnings = 20;
+  // Odometry that moves faster than this (m/s) from one pose to the next is a glitch or a
+  // reset, not motion: the jump counts as no motion and later poses keep their motion
+  // from there (a spike and its return cancel). 0 turns the check off.
+  double max_odometry_speed_mps = 20.0;
 };
 
 // Reads a CARMEN log (plain, .gz or .bz2) into one time-ordered SensorLog.

@@ -76,6 +76,10 @@ struct SensorLog {
   // reader sorts each kind by time (stable, so repeated stamps keep the file's order).
   int reordered_messages = 0;
   std::vector<std::string> warnings;  // the first few skipped lines, with file:line
+  // Odometry poses that jumped faster than any robot drives (CarmenReaderOptions::
+  // max_odometry_speed_mps), each taken as no motion, and the first few with file:line.
+  int odometry_jumps = 0;
+  std::vector<std::string> jump_warnings;
 
   // Rebuilds `events` from the three vectors (stable by time, lasers after odometry at
   // equal times so that a scan sees the odometry of its own instant).

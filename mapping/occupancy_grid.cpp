@@ -116,6 +116,8 @@ bool OccupancyGridOptions::IsValid(std::string* why) const {
                 FormatMetres(resolution_m) + "): " + FormatMetres(kMaxRangeCells * resolution_m) +
                 "; coarsen resolution_m or lower max_range_m");
   if (!(no_return_clear_m >= 0.0)) return fail("no_return_clear_m must be >= 0");
+  if (!(max_extent_m > 2.0 * max_range_m) || !std::isfinite(max_extent_m))
+    return fail("max_extent_m must be finite and above twice max_range_m");
   if (!(miss_margin_m >= 0.0 && miss_margin_m <= max_range_m))
     return fail("miss_margin_m must be in [0, max_range_m]");
   if (!(miss_margin_scale > 0.0 && miss_margin_scale <= 1.0))

@@ -50,6 +50,10 @@ struct OccupancyGridOptions {
   // Returns farther than this are treated as no-returns, and no ray is traced beyond it:
   // it bounds the time and memory one (possibly bogus) beam can cost. At most 8192 cells.
   double max_range_m = 30.0;
+  // The largest map side (metres) a run may span, its poses' box plus max_range_m around:
+  // a trajectory beyond it (a scan-matching failure, odometry of another unit) is refused
+  // before its map is allocated (5 km at 5 cm is a 10^10-cell image).
+  double max_extent_m = 5000.0;
   // No-return beams (reading >= range_max, or beyond max_range_m) mark free the first
   // min(this, range_max, max_range_m) metres and set no hit; 0 disables. Capped because
   // no-returns also come from glass and dark surfaces, and far along a ray a small heading

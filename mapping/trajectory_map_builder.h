@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/sensor_data.h"
+#include "core/status.h"
 #include "core/trajectory_io.h"
 #include "mapping/occupancy_grid.h"
 
@@ -15,6 +16,10 @@ namespace hslam::mapping {
 OccupancyGrid BuildMapFromTrajectory(const std::vector<const LaserScan*>& scans,
                                      const Trajectory& poses, const OccupancyGridOptions& options,
                                      std::vector<double>* insert_ms = nullptr);
+
+// Ok when the map of `poses` (their box, max_range_m around) fits options.max_extent_m a
+// side; else InvalidInput naming the first pose beyond (its index and time).
+Status CheckMapExtent(const Trajectory& poses, const OccupancyGridOptions& options);
 
 }  // namespace hslam::mapping
 

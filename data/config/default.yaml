@@ -644,6 +644,8 @@ grid:
   max_log_odds: 3.5
   # Returns beyond this are no-returns; no ray is traced further (metres, <= 8192 cells).
   max_range_m: 30.0
+  # A run whose map would span more than this a side (metres) is refused, naming the scan.
+  max_extent_m: 5000.0
   # No-return beams mark free the first min(this, range_max, max_range_m) m; 0 disables.
   no_return_clear_m: 5.0
   # Cells within this of the surface a beam hit (across it) get weaker misses; 0 disables.
@@ -790,3 +792,5 @@ reader:
   strict: false
   # How many skipped-line warnings are kept verbatim (and printed).
   max_kept_warnings: 20
+  # Odometry moving faster than this (m/s) jumped: taken as no motion, with a warning (0: off).
+  max_odometry_speed_mps: 20.0

@@ -73,6 +73,40 @@ TEST(CarmenReaderTest, OdometryTakenFromLaserWhenNoOdomLines) {
   EXPECT_NEAR(log.odometry[1].time_s, 1.2, 1e-9);
 }
 
+// Odometry faster than any robot: a spike and its return cancel; a permanent jump (a reset)
+// keeps the motion after it. Each jump is counted and named with file:line; laser poses
+// share the odometry's frame and are re-based alike.
+TEST(CarmenReaderTest, OdometryJumpsAreTakenAsNoMotion) {
+  TemporaryDirectory dir;
+  std::string text;
+  for (int i = 0; i < 5; ++i) text += Odom(0.1 * i, 10.0 + 0.1 * i);  // lines 1-5
+  text += Odom(1000.4, 10.5);                                         // line 6: a spike
+  text += Odom(0.5, 10.6);                                            // line 7: back
+  text += Odom(2000.6, 10.7);                                         // line 8: a reset
+  text += Odom(2000.7, 10.8);
+  text += Flaser(181, "2.5", 10.85, "0 0 0 2000.75 0 0");
+  WriteTextFile(dir.File("jump.clf"), text);
+  const SensorLog log = ReadOk(dir.File("jump.clf"));
+  EXPECT_EQ(log.odometry_jumps, 3);
+  ASSERT_EQ(log.jump_warnings.size(), 3u);
+  EXPECT_NE(log.jump_warnings[0].find("jump.clf:6: odometry jumps"), std::string::npos)
+      << log.jump_warnings[0];
+  EXPECT_NE(log.jump_warnings[2].find("jump.clf:8:"), std::string::npos) << log.jump_warnings[2];
+  ASSERT_EQ(log.odometry.size(), 9u);
+  EXPECT_NEAR(log.odometry[5].pose.x, 0.4, 1e-9);  // the spike: no motion
+  EXPECT_NEAR(log.odometry[6].pose.x, 0.4, 1e-9);  // its return: no motion either
+  EXPECT_NEAR(log.odometry[7].pose.x, 0.4, 1e-9);  // the reset
+  EXPECT_NEAR(log.odometry[8].pose.x, 0.5, 1e-9);  // the motion after it kept
+  ASSERT_TRUE(log.scans[0].odom_pose.has_value());
+  EXPECT_NEAR(log.scans[0].odom_pose->x, 0.55, 1e-9);
+  // Off: the poses as logged.
+  CarmenReaderOptions off;
+  off.max_odometry_speed_mps = 0.0;
+  const SensorLog raw = ReadOk(dir.File("jump.clf"), off);
+  EXPECT_EQ(raw.odometry_jumps, 0);
+  EXPECT_NEAR(raw.odometry[8].pose.x, 2000.7, 1e-9);
+}
+
 TEST(CarmenReaderTest, RobotLaserCarriesAnglesRangeAndOffset) {
   TemporaryDirectory dir;
   // 5 beams from -60 deg in 30 deg steps, max 5.6 m; laser 0.2 m ahead of the robot at yaw 90.

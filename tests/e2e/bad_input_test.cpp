@@ -3,6 +3,8 @@
 #include <bzlib.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include "tests/testing/test_support.h"
 
 namespace hslam {
@@ -117,6 +119,12 @@ TEST(BadInputTest, GridLimitsNameTheKeyAndTheLimit) {
                      "grid: max_range_m (30 m) must be > 0 and at most 8192 cells of "
                      "resolution_m (0.001 m): 8.192 m");
   ExpectOneLineError(map + "--set grid.resolution_m=0", "--set: grid: resolution_m must be");
+  // A trajectory beyond the grid's extent is refused naming the scan, nothing written:
+  // GoodLines moves 5 cm a scan; scan 3, 0.15 m from the first, is the first beyond
+  // 60.12 m less twice the 30 m range.
+  ExpectOneLineError(map + "--method odometry --set grid.max_extent_m=60.12",
+                     "scan 3 (t = 100.600 s) takes the map beyond grid.max_extent_m");
+  EXPECT_FALSE(std::filesystem::exists(dir.File("o/map.pgm")));
 }
 
 TEST(BadInputTest, UsageErrorsExitTwo) {
