@@ -241,25 +241,46 @@ double ParamOr(const SensorLog& log, const std::string& name, double fallback) {
 // FLASER/RLASER carry neither the laser mounting nor the maximum range: take them from
 // PARAM lines, or else the largest reading of that laser (the sensor's max-range code,
 // e.g. 81.83 m in intel, 50 m in aces).
-void ResolveLegacyLaserParameters(SensorLog* log) {
-  const double front_offset = ParamOr(*log, "robot_frontlaser_offset", 0.0);
-  const double rear_offset = ParamOr(*log, "robot_rearlaser_offset", 0.0);
+struct LegacyLasers {
+  double range_max_m[2] = {0.0, 0.0};
+  Pose2 T_robot_laser[2];
+};
+
+bool IsLegacy(const LaserScan& scan) { return scan.sensor_id < 2 && scan.range_max_m == 0.0; }
+
+// Raises largest[sensor] to the scan's largest finite reading (legacy lasers only).
+void NoteLargestReading(const LaserScan& scan, double largest[2]) {
+  if (!IsLegacy(scan)) return;
+  for (const float r : scan.ranges_m)
+    if (std::isfinite(r)) largest[scan.sensor_id] = std::max(largest[scan.sensor_id], double(r));
+}
+
+LegacyLasers ResolveLegacyLasers(const SensorLog& log, const double largest[2]) {
+  LegacyLasers lasers;
+  const double front_offset = ParamOr(log, "robot_frontlaser_offset", 0.0);
+  const double rear_offset = ParamOr(log, "robot_rearlaser_offset", 0.0);
   for (int sensor = 0; sensor < 2; ++sensor) {
     const char* max_param = sensor == 0 ? "robot_front_laser_max" : "robot_rear_laser_max";
-    double range_max = ParamOr(*log, max_param, 0.0);
-    if (range_max <= 0.0) {
-      for (const LaserScan& scan : log->scans)
-        if (scan.sensor_id == sensor && scan.range_max_m == 0.0)
-          for (const float r : scan.ranges_m)
-            if (std::isfinite(r)) range_max = std::max(range_max, static_cast<double>(r));
-    }
-    for (LaserScan& scan : log->scans) {
-      if (scan.sensor_id != sensor || scan.range_max_m != 0.0) continue;
-      scan.range_max_m = std::max(range_max, 0.1);
-      scan.T_robot_laser =
-          sensor == 0 ? Pose2(front_offset, 0.0, 0.0) : Pose2(rear_offset, 0.0, M_PI);
-    }
+    double range_max = ParamOr(log, max_param, 0.0);
+    if (range_max <= 0.0) range_max = largest[sensor];
+    lasers.range_max_m[sensor] = std::max(range_max, 0.1);
+    lasers.T_robot_laser[sensor] =
+        sensor == 0 ? Pose2(front_offset, 0.0, 0.0) : Pose2(rear_offset, 0.0, M_PI);
   }
+  return lasers;
+}
+
+void ApplyLegacyLasers(const LegacyLasers& lasers, LaserScan* scan) {
+  if (!IsLegacy(*scan)) return;
+  scan->range_max_m = lasers.range_max_m[scan->sensor_id];
+  scan->T_robot_laser = lasers.T_robot_laser[scan->sensor_id];
+}
+
+void ResolveLegacyLaserParameters(SensorLog* log) {
+  double largest[2] = {0.0, 0.0};
+  for (const LaserScan& scan : log->scans) NoteLargestReading(scan, largest);
+  const LegacyLasers lasers = ResolveLegacyLasers(*log, largest);
+  for (LaserScan& scan : log->scans) ApplyLegacyLasers(lasers, &scan);
 }
 
 }  // namespace
@@ -302,10 +323,16 @@ class OdometryJumpFilter {
   double last_time_s_ = 0.0;
 };
 
-}  // namespace
+// What a parsed line added to the log.
+enum class Added { kNothing, kScan, kOdometry, kImu };
 
-Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log) {
-  *log = SensorLog();
+// Reads every line of `path` into *log (messages, counts, skipped lines with their
+// warnings, odometry jumps), calling `after` with what each parsed line added; `after` may
+// take the message out of the log (a stream keeps none). Errors: the file cannot be read,
+// is empty, holds no message, or (strict) has a bad line.
+template <typename After>
+Status ParseLines(const std::string& path, const CarmenReaderOptions& options, SensorLog* log,
+                  After&& after) {
   std::unique_ptr<LineReader> reader;
   Status status = LineReader::Open(path, &reader);
   if (!status.ok()) return status;
@@ -315,19 +342,10 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
   tokens.reserve(512);
   std::string why;
   int lines = 0;
+  bool any_message = false;
   OdometryJumpFilter jumps(options.max_odometry_speed_mps);
   // Re-bases the pose of the message just read, if it carries one, and warns of a jump.
-  const auto check_jump = [&](std::size_t odometry_before, std::size_t scans_before) {
-    Pose2* pose = nullptr;
-    double time_s = 0.0;
-    if (log->odometry.size() > odometry_before) {
-      pose = &log->odometry.back().pose;
-      time_s = log->odometry.back().time_s;
-    } else if (log->scans.size() > scans_before && log->scans.back().odom_pose) {
-      pose = &*log->scans.back().odom_pose;
-      time_s = log->scans.back().time_s;
-    }
-    if (pose == nullptr) return;
+  const auto check_jump = [&](Pose2* pose, double time_s) {
     const double jump = jumps.Apply(time_s, pose);
     if (jump <= 0.0) return;
     ++log->odometry_jumps;
@@ -350,10 +368,23 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
       continue;
     }
     LineParser parser(tokens, log);
-    const std::size_t odometry_before = log->odometry.size(), scans_before = log->scans.size();
+    const std::size_t odometry_before = log->odometry.size(), scans_before = log->scans.size(),
+                      imu_before = log->imu.size();
     if (parser.Parse(&why)) {
       ++log->message_counts[std::string(type)];
-      check_jump(odometry_before, scans_before);
+      Added added = Added::kNothing;
+      if (log->odometry.size() > odometry_before) {
+        check_jump(&log->odometry.back().pose, log->odometry.back().time_s);
+        added = Added::kOdometry;
+      } else if (log->scans.size() > scans_before) {
+        if (log->scans.back().odom_pose)
+          check_jump(&*log->scans.back().odom_pose, log->scans.back().time_s);
+        added = Added::kScan;
+      } else if (log->imu.size() > imu_before) {
+        added = Added::kImu;
+      }
+      any_message = any_message || added != Added::kNothing;
+      after(added);
       continue;
     }
     const std::string message =
@@ -365,11 +396,19 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
   }
   if (!reader->status().ok()) return reader->status();
   if (lines == 0) return Status::InvalidInput(path + ": empty file");
-  if (log->scans.empty() && log->odometry.empty() && log->imu.empty()) {
+  if (!any_message) {
     std::string reason = path + ": no CARMEN messages read";
     if (!log->warnings.empty()) reason += "; first problem: " + log->warnings.front();
     return Status::InvalidInput(reason);
   }
+  return Status::Ok();
+}
+
+}  // namespace
+
+Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log) {
+  *log = SensorLog();
+  if (Status s = ParseLines(path, options, log, [](Added) {}); !s.ok()) return s;
 
   ResolveLegacyLaserParameters(log);
   const auto by_time = [](const auto& a, const auto& b) { return a.time_s < b.time_s; };
@@ -392,6 +431,52 @@ Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options
   }
   log->BuildEventStream();
   return Status::Ok();
+}
+
+Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options,
+                     const CarmenVisitor& visit, SensorLog* summary) {
+  // Pass 1: the PARAM lines and each legacy laser's largest reading; nothing kept.
+  SensorLog first;
+  double largest[2] = {0.0, 0.0};
+  const auto drop = [](SensorLog* log, Added added) {
+    if (added == Added::kScan) log->scans.pop_back();
+    if (added == Added::kOdometry) log->odometry.pop_back();
+    if (added == Added::kImu) log->imu.pop_back();
+  };
+  if (Status s = ParseLines(path, options, &first,
+                            [&](Added added) {
+                              if (added == Added::kScan)
+                                NoteLargestReading(first.scans.back(), largest);
+                              drop(&first, added);
+                            });
+      !s.ok())
+    return s;
+  const LegacyLasers lasers = ResolveLegacyLasers(first, largest);
+
+  // Pass 2: each message completed and handed on, then dropped.
+  *summary = SensorLog();
+  double last_s[3] = {-std::numeric_limits<double>::infinity(),
+                      -std::numeric_limits<double>::infinity(),
+                      -std::numeric_limits<double>::infinity()};
+  const auto stamp = [&](int kind, double time_s) {
+    summary->reordered_messages += time_s < last_s[kind];
+    last_s[kind] = time_s;
+  };
+  return ParseLines(path, options, summary, [&](Added added) {
+    if (added == Added::kScan) {
+      LaserScan& scan = summary->scans.back();
+      ApplyLegacyLasers(lasers, &scan);
+      stamp(0, scan.time_s);
+      if (visit.scan) visit.scan(scan);
+    } else if (added == Added::kOdometry) {
+      stamp(1, summary->odometry.back().time_s);
+      if (visit.odometry) visit.odometry(summary->odometry.back());
+    } else if (added == Added::kImu) {
+      stamp(2, summary->imu.back().time_s);
+      if (visit.imu) visit.imu(summary->imu.back());
+    }
+    drop(summary, added);
+  });
 }
 
 }  // namespace hslam

@@ -1,6 +1,7 @@
 #ifndef HSLAM_CORE_CARMEN_READER_H_
 #define HSLAM_CORE_CARMEN_READER_H_
 
+#include <functional>
 #include <string>
 
 #include "core/sensor_data.h"
@@ -26,6 +27,19 @@ struct CarmenReaderOptions {
 // from the poses carried by the laser messages. Errors name file:line; a file with no
 // readable message at all is an error.
 Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log);
+
+// Reads a CARMEN log message by message without keeping it, in file order (not sorted by
+// time): memory is one message, whatever the log's length. Two passes: the first finds
+// what legacy lasers (FLASER, RLASER) leave to the whole log (PARAM lines, the max-range
+// code), so that the scans `visit` sees are those ReadCarmenLog gives. *summary gets all
+// but the messages: counts, duration, params, skipped lines, jumps, reordered messages.
+struct CarmenVisitor {
+  std::function<void(const LaserScan&)> scan;
+  std::function<void(const OdometryReading&)> odometry;
+  std::function<void(const ImuReading&)> imu;
+};
+Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options,
+                     const CarmenVisitor& visit, SensorLog* summary);
 
 }  // namespace hslam
 

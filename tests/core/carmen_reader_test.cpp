@@ -107,6 +107,45 @@ TEST(CarmenReaderTest, OdometryJumpsAreTakenAsNoMotion) {
   EXPECT_NEAR(raw.odometry[8].pose.x, 2000.7, 1e-9);
 }
 
+// The stream sees each message once, in file order, completed as ReadCarmenLog completes
+// it: a legacy laser's max range and mounting come from the whole log (here a PARAM line
+// after the scans, and the largest reading), and the reordered messages are counted alike.
+TEST(CarmenReaderTest, TheStreamGivesWhatTheWholeReadGives) {
+  TemporaryDirectory dir;
+  WriteTextFile(dir.File("s.clf"), Odom(0.0, 10.0) + Flaser(181, "2.5", 10.05) + Odom(0.1, 10.2) +
+                                       Flaser(181, "7.5", 10.15) + Odom(0.2, 10.1) +
+                                       "IMU 0.1 0.2 0.3 10.3 host 10.3\n" +
+                                       "PARAM robot_frontlaser_offset 0.2 host 0\n");
+  const SensorLog whole = ReadOk(dir.File("s.clf"));
+  std::vector<LaserScan> scans;
+  std::vector<OdometryReading> odometry;
+  int imu = 0;
+  CarmenVisitor visit;
+  visit.scan = [&](const LaserScan& scan) { scans.push_back(scan); };
+  visit.odometry = [&](const OdometryReading& reading) { odometry.push_back(reading); };
+  visit.imu = [&](const ImuReading&) { ++imu; };
+  SensorLog summary;
+  ASSERT_TRUE(ScanCarmenLog(dir.File("s.clf"), {}, visit, &summary).ok());
+  ASSERT_EQ(scans.size(), 2u);
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    EXPECT_EQ(scans[i].time_s, whole.scans[i].time_s);
+    EXPECT_EQ(scans[i].range_max_m, whole.scans[i].range_max_m);
+    EXPECT_NEAR(scans[i].range_max_m, 7.5, 1e-6);
+    EXPECT_EQ(scans[i].T_robot_laser.x, 0.2);
+    EXPECT_EQ(scans[i].ranges_m, whole.scans[i].ranges_m);
+  }
+  ASSERT_EQ(odometry.size(), 3u);
+  EXPECT_EQ(odometry[2].time_s, 10.1);  // file order: the stream does not sort
+  EXPECT_EQ(imu, 1);
+  EXPECT_EQ(summary.reordered_messages, whole.reordered_messages);
+  EXPECT_EQ(summary.reordered_messages, 1);
+  EXPECT_TRUE(summary.scans.empty() && summary.odometry.empty() && summary.imu.empty());
+  EXPECT_EQ(summary.message_counts.at("FLASER"), 2);
+  // A bad file is an error in the stream too.
+  WriteTextFile(dir.File("empty.clf"), "");
+  EXPECT_FALSE(ScanCarmenLog(dir.File("empty.clf"), {}, visit, &summary).ok());
+}
+
 TEST(CarmenReaderTest, RobotLaserCarriesAnglesRangeAndOffset) {
   TemporaryDirectory dir;
   // 5 beams from -60 deg in 30 deg steps, max 5.6 m; laser 0.2 m ahead of the robot at yaw 90.
