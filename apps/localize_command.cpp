@@ -255,15 +255,10 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (log.odometry.empty() && motion != "laser")
     return ExitCodeFor(Status::InvalidInput(
         log_path + ": no odometry in log; localize needs ODOM or laser poses, or --motion laser"));
-  // Laser odometry first, when it is the motion: its time per scan counts as the filter's.
-  std::vector<double> motion_ms;
-  Trajectory laser_motion;
-  if (motion != "odometry") {
-    frontend::LaserOdometryOptions laser_options = config.laser_odometry;
-    laser_options.use_odometry = motion == "psm";
-    frontend::LaserOdometryStats laser_stats;
-    laser_motion = frontend::RunLaserOdometry(log, laser_options, &laser_stats, &motion_ms);
-  }
+  // The laser-odometry track is the motion unless the wheels are: its time per scan counts
+  // as the filter's.
+  frontend::LaserOdometryOptions laser_options = config.laser_odometry;
+  laser_options.use_odometry = motion == "psm";
 
   frontend::MonteCarloLocalization localizer(map, options);
   if (global)
@@ -272,9 +267,7 @@ int RunLocalizeCommand(int argc, char** argv) {
     localizer.StartTracking(initial);
   std::vector<double> scan_ms;
   const Trajectory trajectory = frontend::RunMonteCarloLocalization(
-      log, &localizer, &scan_ms, motion != "odometry" ? &laser_motion : nullptr);
-  for (std::size_t i = 0; i < std::min(scan_ms.size(), motion_ms.size()); ++i)
-    scan_ms[i] += motion_ms[i];
+      log, &localizer, &scan_ms, motion != "odometry" ? &laser_options : nullptr);
   if (trajectory.size() != scans.size())
     return ExitCodeFor(Status::Internal(std::string(kPrefix) + "odometry missing for some scans"));
 

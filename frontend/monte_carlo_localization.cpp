@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
+#include "core/log_replay.h"
 #include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
 #include "mapping/map_image.h"
@@ -584,21 +585,38 @@ void MonteCarloLocalization::ShrinkToTrackingSize(Cloud* cloud) {
 }
 
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     std::vector<double>* scan_ms, const Trajectory* motion) {
-  // A given motion is read in place, not copied.
-  const Trajectory wheel = motion != nullptr ? Trajectory{} : OdometryAtScans(log);
-  const Trajectory& odometry = motion != nullptr ? *motion : wheel;
-  const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  Trajectory trajectory;
-  if (odometry.size() != scans.size()) return trajectory;
-  trajectory.reserve(scans.size());
-  if (scan_ms != nullptr) scan_ms->reserve(scan_ms->size() + scans.size());
-  for (std::size_t i = 0; i < scans.size(); ++i) {
-    const Stopwatch watch;
-    trajectory.push_back({scans[i]->time_s, localizer->Process(*scans[i], odometry[i].pose)});
-    if (scan_ms != nullptr) scan_ms->push_back(watch.ElapsedMs());
-  }
-  return trajectory;
+                                     std::vector<double>* scan_ms,
+                                     const LaserOdometryOptions* laser_odometry) {
+  const bool wheels = laser_odometry == nullptr || laser_odometry->use_odometry;
+  if (wheels && log.odometry.empty()) return Trajectory{};
+  // The replay's sink: each scan's motion (wheel odometry or the laser track), then the
+  // localizer, timed together.
+  struct Sink {
+    MonteCarloLocalization* localizer;
+    std::optional<LaserOdometry> track;
+    bool wheels;
+    StreamOdometry wheel;
+    Trajectory trajectory;
+    std::vector<double>* scan_ms;
+    void AddOdometry(const OdometryReading& reading) {
+      if (wheels) wheel.Add(reading);
+    }
+    void AddImu(const ImuReading&) {}
+    Status AddScan(const LaserScan& scan) {
+      const Stopwatch watch;
+      std::optional<Pose2> odometry;
+      if (wheels) odometry = wheel.At(scan);
+      const Pose2 motion = track ? track->Process(scan, odometry) : odometry.value_or(Pose2());
+      trajectory.push_back({scan.time_s, localizer->Process(scan, motion)});
+      if (scan_ms != nullptr) scan_ms->push_back(watch.ElapsedMs());
+      return Status::Ok();
+    }
+  } sink{localizer, std::nullopt, wheels, {}, {}, scan_ms};
+  if (laser_odometry != nullptr) sink.track.emplace(*laser_odometry);
+  sink.trajectory.reserve(log.scans.size());
+  if (scan_ms != nullptr) scan_ms->reserve(scan_ms->size() + log.scans.size());
+  ReplayLog(log, nullptr, nullptr, sink);
+  return std::move(sink.trajectory);
 }
 
 }  // namespace hslam::frontend

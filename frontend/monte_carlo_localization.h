@@ -11,6 +11,7 @@
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 #include "core/trajectory_io.h"
+#include "frontend/laser_odometry.h"
 #include "frontend/monte_carlo_localization_options.h"
 #include "frontend/motion_model.h"
 #include "frontend/odometry_calibration.h"
@@ -213,13 +214,14 @@ class MonteCarloLocalization {
   Pose2 sample_estimate_;
 };
 
-// Localizes every front-laser scan of `log` with `localizer` (already started), with the
-// odometry of OdometryAtScans, or with `motion` (one pose per front-laser scan, e.g. laser
-// odometry) when given: one pose per scan, at its time. Fills the time per scan in
-// `scan_ms` if given. Empty when there is no odometry (or `motion` has another size).
+// Localizes every front-laser scan of `log` with `localizer` (already started), in one
+// pass over the log's messages: the motion of each scan is the wheel odometry at it, or,
+// with `laser_odometry`, the laser-odometry track (seeded by the wheel odometry when its
+// use_odometry is set). One pose per scan, at its time; the time per scan (laser odometry
+// included) in `scan_ms` if given. Empty when the motion needs odometry the log lacks.
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
                                      std::vector<double>* scan_ms = nullptr,
-                                     const Trajectory* motion = nullptr);
+                                     const LaserOdometryOptions* laser_odometry = nullptr);
 
 }  // namespace hslam::frontend
 
