@@ -78,19 +78,11 @@ TEST_F(CompareRunsTest, TableJsonNamesTheRunFoldersWhereTheyEndUp) {
   EXPECT_TRUE(fs::exists(out + "/runs/psm/stderr.txt"));
 }
 
-void StartWithAPendingSigint() {
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigprocmask(SIG_BLOCK, &signals, nullptr);
-  raise(SIGINT);
-}
-
 TEST_F(CompareRunsTest, AnInterruptBeforeAnyRunWritesNothing) {
   const std::string out = dir_.File("cmp");
   const pid_t pid = testing::StartHslam({"compare", log_, "--groundtruth", dir_.File("truth.tum"),
                                          "--methods", "odometry,psm", "--out", out},
-                                        dir_.File("stderr.txt"), StartWithAPendingSigint);
+                                        dir_.File("stderr.txt"), testing::StartWithAPendingSigint);
   EXPECT_EQ(testing::WaitForExit(pid), 130);
   EXPECT_NE(ReadTextFile(dir_.File("stderr.txt")).find("nothing written to " + out),
             std::string::npos);

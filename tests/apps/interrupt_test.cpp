@@ -47,16 +47,6 @@ TEST(SignalTest, AnyNumberOfSignalsGiveThePartialOutputsOnce) {
   EXPECT_LT(trajectory.size(), 13631u);
 }
 
-// A SIGINT already pending when hslam starts: it arrives as the handler is installed, so
-// deterministically before the first scan.
-void StartWithAPendingSigint() {
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigprocmask(SIG_BLOCK, &signals, nullptr);
-  raise(SIGINT);
-}
-
 TEST(SignalTest, AnInterruptBeforeTheFirstScanWritesNothing) {
   TemporaryDirectory dir;
   const std::string log = dir.File("corridor.clf");
@@ -64,7 +54,7 @@ TEST(SignalTest, AnInterruptBeforeTheFirstScanWritesNothing) {
   for (const char* method : {"hybrid", "odometry"}) {
     const std::string out = dir.File(std::string("run-") + method);
     const pid_t pid = testing::StartHslam({"map", log, "--method", method, "--out", out},
-                                          dir.File("stderr.txt"), StartWithAPendingSigint);
+                                          dir.File("stderr.txt"), testing::StartWithAPendingSigint);
     EXPECT_EQ(testing::WaitForExit(pid), 130) << method;
     EXPECT_EQ(
         ReadTextFile(dir.File("stderr.txt")),
@@ -76,7 +66,7 @@ TEST(SignalTest, AnInterruptBeforeTheFirstScanWritesNothing) {
   ASSERT_EQ(testing::RunHslam("map " + log + " --out " + out + " --quiet"), 0);
   const std::string earlier = ReadTextFile(out + "/report.json");
   const pid_t pid = testing::StartHslam({"map", log, "--method", "psm", "--out", out},
-                                        dir.File("stderr.txt"), StartWithAPendingSigint);
+                                        dir.File("stderr.txt"), testing::StartWithAPendingSigint);
   EXPECT_EQ(testing::WaitForExit(pid), 130);
   EXPECT_EQ(ReadTextFile(out + "/report.json"), earlier);
 }

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -70,6 +71,14 @@ int RunHslam(const std::string& arguments, std::string* out, std::string* err) {
   if (raw == -1) return -1;
   if (WIFSIGNALED(raw)) return 128 + WTERMSIG(raw);
   return WEXITSTATUS(raw);
+}
+
+void StartWithAPendingSigint() {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigprocmask(SIG_BLOCK, &signals, nullptr);
+  raise(SIGINT);
 }
 
 pid_t StartHslam(const std::vector<std::string>& arguments, const std::string& stderr_path,

@@ -62,6 +62,9 @@ int RunHslam(const std::string& arguments, std::string* out = nullptr, std::stri
 // async-signal-safe calls.
 pid_t StartHslam(const std::vector<std::string>& arguments, const std::string& stderr_path,
                  void (*before_exec)() = nullptr);
+// A before_exec for StartHslam: a SIGINT pending (blocked, raised) when hslam starts, so it
+// arrives as the handler is installed: deterministically before the first scan.
+void StartWithAPendingSigint();
 // Waits until `ready()` holds (true) or the process `pid` (not reaped) has ended (false),
 // looking every few milliseconds: never a time limit, which a slow machine could miss.
 bool WaitUntil(pid_t pid, const std::function<bool()>& ready);
