@@ -266,8 +266,10 @@ int RunLocalizeCommand(int argc, char** argv) {
   else
     localizer.StartTracking(initial);
   std::vector<double> scan_ms;
+  RunControls controls;
+  controls.on_scan = [&scan_ms](int, double ms) { scan_ms.push_back(ms); };
   const Trajectory trajectory = frontend::RunMonteCarloLocalization(
-      log, &localizer, &scan_ms, motion != "odometry" ? &laser_options : nullptr);
+      log, &localizer, motion != "odometry" ? &laser_options : nullptr, controls);
   if (trajectory.size() != scans.size())
     return ExitCodeFor(Status::Internal(std::string(kPrefix) + "odometry missing for some scans"));
 

@@ -187,6 +187,10 @@ int RunMapCommand(int argc, char** argv) {
   std::unique_ptr<frontend::FastSlam> filter;
   backend::HybridSlamRun hybrid;
   Trajectory trajectory;
+  RunControls controls;
+  controls.stop = interrupt.flag();
+  controls.progress = progress.callback();
+  controls.on_scan = [&method_ms](int, double ms) { method_ms.push_back(ms); };
   if (method == "odometry") {
     trajectory = OdometryAtScans(log);
     if (trajectory.empty())
@@ -194,16 +198,15 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
   } else if (method == "frontend") {
     filter = std::make_unique<frontend::FastSlam>(filter_options);
-    if (Status s = frontend::RunFastSlam(log, config.laser_odometry, filter.get(), &method_ms,
-                                         interrupt.flag(), progress.callback(), &track_stats);
+    if (Status s =
+            frontend::RunFastSlam(log, config.laser_odometry, filter.get(), controls, &track_stats);
         !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = filter->BestTrajectory();
   } else if (method == "hybrid") {
     const backend::HybridSlamOptions options = config.HybridOptions();
-    if (Status s =
-            backend::RunHybridSlam(log, options, &hybrid, interrupt.flag(), progress.callback());
-        !s.ok())
+    controls.on_scan = nullptr;  // hybrid.scan_ms has them
+    if (Status s = backend::RunHybridSlam(log, options, &hybrid, controls); !s.ok())
       return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
     trajectory = hybrid.trajectory;
     method_ms = hybrid.scan_ms;
@@ -215,8 +218,7 @@ int RunMapCommand(int argc, char** argv) {
           log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
     frontend::LaserOdometryOptions options = config.laser_odometry;
     options.use_odometry = use_odometry;
-    trajectory = frontend::RunLaserOdometry(log, options, &track_stats, &method_ms,
-                                            interrupt.flag(), progress.callback());
+    trajectory = frontend::RunLaserOdometry(log, options, &track_stats, controls);
   }
   progress.Finish();
   // No scan placed: an empty map and graph would pass for results.

@@ -33,9 +33,9 @@ class ProgressReporter {
   // "label: line" on stderr, when verbose.
   void Info(const std::string& line);
 
-  // Update as a callback for frontend::RunFastSlam and RunLaserOdometry; null when quiet.
-  const std::function<void(int, int)>* callback() const {
-    return verbosity_ == Verbosity::kQuiet ? nullptr : &callback_;
+  // Update as a RunControls::progress callback; empty when quiet.
+  std::function<void(int, int)> callback() const {
+    return verbosity_ == Verbosity::kQuiet ? std::function<void(int, int)>() : callback_;
   }
   bool verbose() const { return verbosity_ == Verbosity::kVerbose; }
 

@@ -278,29 +278,28 @@ Status HybridSlam::Finish(const std::vector<const LaserScan*>& scans) {
 }
 
 Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
-                     const std::atomic<bool>* stop,
-                     const std::function<void(int done, int total)>* progress) {
+                     const RunControls& controls) {
   if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(why);
   if (Status s = frontend::CheckInputs(log, options.filter.motion); !s.ok()) return s;
   HybridSlam slam(options);
-  // The replay's sink: the pipeline, timed per scan (front end and back end together).
+  // The replay's sink: the pipeline.
   struct Sink {
     HybridSlam& slam;
-    std::vector<double> scan_ms;
     void AddOdometry(const OdometryReading& reading) { slam.AddOdometry(reading); }
     void AddImu(const ImuReading& reading) { slam.AddImu(reading); }
-    Status AddScan(const LaserScan& scan) {
-      const Stopwatch stopwatch;
-      const Status status = slam.AddScan(scan);
-      scan_ms.push_back(stopwatch.ElapsedMs());
-      return status;
-    }
-  } sink{slam, {}};
-  sink.scan_ms.reserve(log.scans.size());
-  if (Status s = ReplayLog(log, stop, progress, sink); !s.ok()) return s;
+    Status AddScan(const LaserScan& scan) { return slam.AddScan(scan); }
+  } sink{slam};
+  std::vector<double> scan_ms;
+  scan_ms.reserve(log.scans.size());
+  RunControls timed = controls;
+  timed.on_scan = [&scan_ms, &controls](int scan, double ms) {
+    scan_ms.push_back(ms);
+    if (controls.on_scan) controls.on_scan(scan, ms);
+  };
+  if (Status s = ReplayLog(log, timed, sink); !s.ok()) return s;
   if (Status s = slam.Finish(log.ScansOf()); !s.ok()) return s;
   *run = std::move(slam.run());
-  run->scan_ms = std::move(sink.scan_ms);
+  run->scan_ms = std::move(scan_ms);
   return Status::Ok();
 }
 

@@ -10,6 +10,7 @@
 
 #include "backend/back_end.h"
 #include "backend/scan_alignment.h"
+#include "core/log_replay.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 #include "core/trajectory_io.h"
@@ -118,12 +119,10 @@ class HybridSlam {
   int scans_ = 0;
 };
 
-// Runs the pipeline over every front-laser scan of `log` (a log lacking what the motion
-// source needs is InvalidInput). Stops early, with the scans so far, when `stop` becomes
-// true; `progress` as in frontend::RunFastSlam.
+// Runs the pipeline over every front-laser scan of `log`, as `controls` say (a log lacking
+// what the motion source needs is InvalidInput); run->scan_ms gets the time per scan.
 Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
-                     const std::atomic<bool>* stop = nullptr,
-                     const std::function<void(int done, int total)>* progress = nullptr);
+                     const RunControls& controls = {});
 
 // The pose of every scan from corrected keyframes: scan s after keyframe a (and before b)
 // is placed at G_a · rel_s blended, by time, with where keyframe b puts it, rel_s being the

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 
+#include "core/resource_usage.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -22,16 +23,23 @@ inline int CountFrontScans(const SensorLog& log) {
   return count;
 }
 
-// Feeds every event of `log` to `sink` in time order. Stops early (Ok) when `stop`
-// becomes true; `progress`, when given, is called after each front-laser scan with (scans
-// done, front-laser scans in the log).
+// What the caller of a run over a log controls: when it stops, and what it hears.
+struct RunControls {
+  // The run stops early, with the scans so far, once this becomes true.
+  const std::atomic<bool>* stop = nullptr;
+  // After each front-laser scan: (scans done, front-laser scans in the log).
+  std::function<void(int done, int total)> progress;
+  // After each front-laser scan: its number (from 0) and the milliseconds it took.
+  std::function<void(int scan, double ms)> on_scan;
+};
+
+// Feeds every event of `log` to `sink` in time order, as `controls` say.
 template <typename Sink>
-Status ReplayLog(const SensorLog& log, const std::atomic<bool>* stop,
-                 const std::function<void(int done, int total)>* progress, Sink& sink) {
-  const int total = progress != nullptr ? CountFrontScans(log) : 0;
+Status ReplayLog(const SensorLog& log, const RunControls& controls, Sink& sink) {
+  const int total = controls.progress ? CountFrontScans(log) : 0;
   int done = 0;
   for (const SensorLog::Event& event : log.events) {
-    if (stop != nullptr && stop->load(std::memory_order_relaxed)) break;
+    if (controls.stop != nullptr && controls.stop->load(std::memory_order_relaxed)) break;
     switch (event.kind) {
       case SensorLog::Kind::kOdometry:
         sink.AddOdometry(log.odometry[event.index]);
@@ -42,9 +50,11 @@ Status ReplayLog(const SensorLog& log, const std::atomic<bool>* stop,
       case SensorLog::Kind::kLaser: {
         const LaserScan& scan = log.scans[event.index];
         if (scan.sensor_id != 0) break;
+        const Stopwatch stopwatch;
         if (Status s = sink.AddScan(scan); !s.ok()) return s;
+        if (controls.on_scan) controls.on_scan(done, stopwatch.ElapsedMs());
         ++done;
-        if (progress != nullptr) (*progress)(done, total);
+        if (controls.progress) controls.progress(done, total);
         break;
       }
     }

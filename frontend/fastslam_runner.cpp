@@ -1,30 +1,24 @@
 #include "frontend/fastslam_runner.h"
 
-#include "core/log_replay.h"
-#include "core/resource_usage.h"
 #include "frontend/front_end.h"
 
 namespace hslam::frontend {
 namespace {
 
-// The replay's sink: the front end, timed per scan.
+// The replay's sink: the front end.
 class FrontEndSink {
  public:
-  FrontEndSink(FrontEnd* front_end, std::vector<double>* scan_ms)
-      : front_end_(front_end), scan_ms_(scan_ms) {}
+  explicit FrontEndSink(FrontEnd* front_end) : front_end_(front_end) {}
 
   void AddOdometry(const OdometryReading& reading) { front_end_->AddOdometry(reading); }
   void AddImu(const ImuReading& reading) { front_end_->AddImu(reading); }
   Status AddScan(const LaserScan& scan) {
-    const Stopwatch stopwatch;
     front_end_->AddScan(scan);
-    if (scan_ms_ != nullptr) scan_ms_->push_back(stopwatch.ElapsedMs());
     return Status::Ok();
   }
 
  private:
   FrontEnd* const front_end_;
-  std::vector<double>* const scan_ms_;
 };
 
 }  // namespace
@@ -40,13 +34,11 @@ Status CheckInputs(const SensorLog& log, MotionSource motion) {
 }
 
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
-                   FastSlam* filter, std::vector<double>* scan_ms, const std::atomic<bool>* stop,
-                   const std::function<void(int done, int total)>* progress,
-                   LaserOdometryStats* track_stats) {
+                   FastSlam* filter, const RunControls& controls, LaserOdometryStats* track_stats) {
   if (Status s = CheckInputs(log, filter->options().motion); !s.ok()) return s;
   FrontEnd front_end(laser_odometry, filter);
-  FrontEndSink sink(&front_end, scan_ms);
-  const Status status = ReplayLog(log, stop, progress, sink);
+  FrontEndSink sink(&front_end);
+  const Status status = ReplayLog(log, controls, sink);
   if (track_stats != nullptr) *track_stats = front_end.track_stats();
   return status;
 }

@@ -5,6 +5,7 @@
 #include <functional>
 #include <vector>
 
+#include "core/log_replay.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 #include "frontend/fastslam.h"
@@ -17,14 +18,10 @@ namespace hslam::frontend {
 Status CheckInputs(const SensorLog& log, MotionSource motion);
 
 // Replays `log` through a FrontEnd into `filter` (the inputs each motion source needs: see
-// FrontEnd). Records the time per scan in `scan_ms` when given. Stops early, with the
-// scans so far processed, when `stop` becomes true. Fails (nothing processed) when the log
-// lacks what the motion source needs. `progress`, when given, is called after each scan
-// with (scans done, front-laser scans in the log); `track_stats` gets the laser odometry's.
+// FrontEnd), as `controls` say. Fails (nothing processed) when the log lacks what the
+// motion source needs. `track_stats` gets the laser odometry's.
 Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
-                   FastSlam* filter, std::vector<double>* scan_ms = nullptr,
-                   const std::atomic<bool>* stop = nullptr,
-                   const std::function<void(int done, int total)>* progress = nullptr,
+                   FastSlam* filter, const RunControls& controls = {},
                    LaserOdometryStats* track_stats = nullptr);
 
 }  // namespace hslam::frontend

@@ -219,27 +219,21 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
 }
 
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, std::vector<double>* scan_ms,
-                            const std::atomic<bool>* stop,
-                            const std::function<void(int done, int total)>* progress) {
-  // The replay's sink: each scan with the wheel odometry at its time, timed.
+                            LaserOdometryStats* stats, const RunControls& controls) {
+  // The replay's sink: each scan with the wheel odometry at its time.
   struct Sink {
     LaserOdometry odometry;
     StreamOdometry wheel;
     Trajectory trajectory;
-    std::vector<double>* scan_ms;
     void AddOdometry(const OdometryReading& reading) { wheel.Add(reading); }
     void AddImu(const ImuReading&) {}
     Status AddScan(const LaserScan& scan) {
-      const Stopwatch stopwatch;
       trajectory.push_back({scan.time_s, odometry.Process(scan, wheel.At(scan))});
-      if (scan_ms != nullptr) scan_ms->push_back(stopwatch.ElapsedMs());
       return Status::Ok();
     }
-  } sink{LaserOdometry(options), {}, {}, scan_ms};
+  } sink{LaserOdometry(options), {}, {}};
   sink.trajectory.reserve(log.scans.size());
-  if (scan_ms != nullptr) scan_ms->reserve(log.scans.size());
-  ReplayLog(log, stop, progress, sink);
+  ReplayLog(log, controls, sink);
   *stats = sink.odometry.stats();
   return std::move(sink.trajectory);
 }

@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/log_replay.h"
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 #include "core/trajectory_io.h"
@@ -141,14 +142,10 @@ class LaserOdometry {
 };
 
 // Laser odometry over every front-laser scan of `log`, seeded by the odometry each scan
-// carries (or by ODOM) when options.use_odometry: one pose per scan, at its time. Fills
-// `stats` and, if given, the time per scan in `scan_ms`. Stops early, with the poses so
-// far, when `stop` becomes true. `progress`, when given, is called after each scan with
-// (scans done, front-laser scans in the log).
+// carries (or by ODOM) when options.use_odometry, as `controls` say: one pose per scan, at
+// its time. Fills `stats`.
 Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, std::vector<double>* scan_ms = nullptr,
-                            const std::atomic<bool>* stop = nullptr,
-                            const std::function<void(int done, int total)>* progress = nullptr);
+                            LaserOdometryStats* stats, const RunControls& controls = {});
 
 }  // namespace hslam::frontend
 

@@ -585,37 +585,33 @@ void MonteCarloLocalization::ShrinkToTrackingSize(Cloud* cloud) {
 }
 
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     std::vector<double>* scan_ms,
-                                     const LaserOdometryOptions* laser_odometry) {
+                                     const LaserOdometryOptions* laser_odometry,
+                                     const RunControls& controls) {
   const bool wheels = laser_odometry == nullptr || laser_odometry->use_odometry;
   if (wheels && log.odometry.empty()) return Trajectory{};
   // The replay's sink: each scan's motion (wheel odometry or the laser track), then the
-  // localizer, timed together.
+  // localizer.
   struct Sink {
     MonteCarloLocalization* localizer;
     std::optional<LaserOdometry> track;
     bool wheels;
     StreamOdometry wheel;
     Trajectory trajectory;
-    std::vector<double>* scan_ms;
     void AddOdometry(const OdometryReading& reading) {
       if (wheels) wheel.Add(reading);
     }
     void AddImu(const ImuReading&) {}
     Status AddScan(const LaserScan& scan) {
-      const Stopwatch watch;
       std::optional<Pose2> odometry;
       if (wheels) odometry = wheel.At(scan);
       const Pose2 motion = track ? track->Process(scan, odometry) : odometry.value_or(Pose2());
       trajectory.push_back({scan.time_s, localizer->Process(scan, motion)});
-      if (scan_ms != nullptr) scan_ms->push_back(watch.ElapsedMs());
       return Status::Ok();
     }
-  } sink{localizer, std::nullopt, wheels, {}, {}, scan_ms};
+  } sink{localizer, std::nullopt, wheels, {}, {}};
   if (laser_odometry != nullptr) sink.track.emplace(*laser_odometry);
   sink.trajectory.reserve(log.scans.size());
-  if (scan_ms != nullptr) scan_ms->reserve(scan_ms->size() + log.scans.size());
-  ReplayLog(log, nullptr, nullptr, sink);
+  ReplayLog(log, controls, sink);
   return std::move(sink.trajectory);
 }
 

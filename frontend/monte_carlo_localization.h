@@ -215,13 +215,13 @@ class MonteCarloLocalization {
 };
 
 // Localizes every front-laser scan of `log` with `localizer` (already started), in one
-// pass over the log's messages: the motion of each scan is the wheel odometry at it, or,
-// with `laser_odometry`, the laser-odometry track (seeded by the wheel odometry when its
-// use_odometry is set). One pose per scan, at its time; the time per scan (laser odometry
-// included) in `scan_ms` if given. Empty when the motion needs odometry the log lacks.
+// pass over the log's messages, as `controls` say: the motion of each scan is the wheel
+// odometry at it, or, with `laser_odometry`, the laser-odometry track (seeded by the wheel
+// odometry when its use_odometry is set; its time counts as the scan's). One pose per
+// scan, at its time. Empty when the motion needs odometry the log lacks.
 Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     std::vector<double>* scan_ms = nullptr,
-                                     const LaserOdometryOptions* laser_odometry = nullptr);
+                                     const LaserOdometryOptions* laser_odometry = nullptr,
+                                     const RunControls& controls = {});
 
 }  // namespace hslam::frontend
 
