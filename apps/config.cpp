@@ -1,11 +1,13 @@
 #include "apps/config.h"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <set>
 #include <sstream>
@@ -952,18 +954,49 @@ frontend::FastSlamOptions HslamConfig::FilterOptions() const {
   return options;
 }
 
+namespace {
+
+// Events of a YAML document, none kept: only whether a document follows matters.
+class IgnoredEvents : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
+// Whether the YAML file holds a document after its first. Two steps of the parser, not
+// YAML::LoadAll: on some malformed input yaml-cpp 0.7's LoadAll never ends (the config
+// fuzzer found one), while each step returns.
+bool HasSecondDocument(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  YAML::Parser parser(in);
+  IgnoredEvents events;
+  return parser.HandleNextDocument(events) && parser.HandleNextDocument(events);
+}
+
+}  // namespace
+
 Status LoadConfigFile(const std::string& path, HslamConfig* config) {
   // yaml-cpp opens a directory and then fails reading it with an exception of its own.
   if (std::error_code error; std::filesystem::is_directory(path, error))
     return Status::InvalidInput(path + ": is a directory, not a configuration file");
   YAML::Node root;
   try {
-    const std::vector<YAML::Node> documents = YAML::LoadAllFromFile(path);
+    root = YAML::LoadFile(path);
     // A second document ("---") would be ignored without a word: refuse it.
-    if (documents.size() > 1)
-      return Status::InvalidInput(path + ": holds " + std::to_string(documents.size()) +
-                                  " YAML documents; a configuration is one");
-    if (!documents.empty()) root = documents.front();
+    if (HasSecondDocument(path))
+      return Status::InvalidInput(path +
+                                  ": holds more than one YAML document; a "
+                                  "configuration is one");
   } catch (const YAML::BadFile&) {
     return Status::InvalidInput(path + ": cannot read the configuration file");
   } catch (const YAML::Exception& e) {

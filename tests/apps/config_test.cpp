@@ -232,7 +232,16 @@ TEST(ConfigTest, BadFilesAndInvalidValuesAreInvalidInput) {
   // A second document would be ignored without a word; a lone one (and an empty file) loads.
   status = LoadText(dir, "frontend:\n  energy_c: 50\n---\nfrontend:\n  energy_c: 70\n", &config);
   EXPECT_EQ(status.code(), Status::Code::kInvalidInput);
-  EXPECT_TRUE(Contains(status.message(), "holds 2 YAML documents")) << status.message();
+  EXPECT_TRUE(Contains(status.message(), "holds more than one YAML document")) << status.message();
+  // yaml-cpp 0.7's LoadAll never returns on this input (found by the config fuzzer); the
+  // document count must not hang on it.
+  status = LoadText(dir,
+                    std::string("{psm: {max_range_m: 8.5, mi\xff\xff\xff\xff\xff\xff\xff\xffm: "
+                                "0.05}, grfrontend.energy_c: 0.025},\x0a reader: "
+                                "{max_kept_warnings: 0}, frontend: {vion_m: 0.025}\x0a",
+                                133),
+                    &config);
+  EXPECT_EQ(status.code(), Status::Code::kInvalidInput) << status.message();
   HslamConfig fresh;
   const Status one = LoadText(dir, "---\nfrontend:\n  energy_c: 50\n", &fresh);
   EXPECT_TRUE(one.ok()) << one.message();
