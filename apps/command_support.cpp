@@ -24,29 +24,48 @@ int ExitCodeFor(const Status& status) {
   return status.code() == Status::Code::kInvalidInput ? 2 : 1;
 }
 
+namespace {
+
+// Warns (unless quiet) of what reading the log found: skipped lines, odometry jumps,
+// reordered time stamps (`log` as ReadCarmenLog gives it, or a stream's summary).
+void WarnOfReading(const std::string& path, const SensorLog& log, bool quiet) {
+  if (log.skipped_lines > 0 && !quiet) {
+    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
+    const std::size_t unshown = static_cast<std::size_t>(log.skipped_lines) - log.warnings.size();
+    if (unshown > 0)
+      std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
+    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << path << "\n";
+  }
+  if (log.odometry_jumps > 0 && !quiet) {
+    for (const std::string& warning : log.jump_warnings)
+      std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log.odometry_jumps << " odometry jumps taken as no motion in "
+              << path << "\n";
+  }
+  if (log.reordered_messages > 0 && !quiet)
+    std::cerr << "warning: " << log.reordered_messages
+              << " messages with time stamps going backwards were put in time order in " << path
+              << "\n";
+}
+
+Status NoFrontLaser(const std::string& path) {
+  return Status::InvalidInput(path + ": no laser scans (front laser) in log");
+}
+
+}  // namespace
+
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log) {
   if (Status s = ReadCarmenLog(path, options, log); !s.ok()) return s;
-  if (log->skipped_lines > 0 && !quiet) {
-    for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
-    const std::size_t unshown = static_cast<std::size_t>(log->skipped_lines) - log->warnings.size();
-    if (unshown > 0)
-      std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
-    std::cerr << "warning: " << log->skipped_lines << " bad lines skipped in " << path << "\n";
-  }
-  if (log->odometry_jumps > 0 && !quiet) {
-    for (const std::string& warning : log->jump_warnings)
-      std::cerr << "warning: " << warning << "\n";
-    std::cerr << "warning: " << log->odometry_jumps << " odometry jumps taken as no motion in "
-              << path << "\n";
-  }
-  if (log->reordered_messages > 0 && !quiet)
-    std::cerr << "warning: " << log->reordered_messages
-              << " messages with time stamps going backwards were put in time order in " << path
-              << "\n";
-  if (log->ScansOf(0).empty())
-    return Status::InvalidInput(path + ": no laser scans (front laser) in log");
-  return Status::Ok();
+  WarnOfReading(path, *log, quiet);
+  return log->ScansOf(0).empty() ? NoFrontLaser(path) : Status::Ok();
+}
+
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         std::unique_ptr<CarmenLogStream>* log) {
+  if (Status s = CarmenLogStream::Open(path, options, log); !s.ok()) return s;
+  WarnOfReading(path, (*log)->summary(), quiet);
+  return (*log)->counts().front_scans == 0 ? NoFrontLaser(path) : Status::Ok();
 }
 
 int ParseOrExit(ArgumentParser& parser, int argc, char** argv) {

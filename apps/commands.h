@@ -1,6 +1,9 @@
 #ifndef HSLAM_APPS_COMMANDS_H_
 #define HSLAM_APPS_COMMANDS_H_
 
+#include <memory>
+#include <string>
+
 #include "apps/argument_parser.h"
 #include "apps/interrupt.h"
 #include "core/carmen_reader.h"
@@ -25,6 +28,10 @@ int RunRefineCommand(int argc, char** argv);
 // skipped lines and reordered time stamps; fails when it has no front-laser scan.
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log);
+// The same, opened as a stream (hslam map): the log is read again by each replay and
+// never held whole.
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         std::unique_ptr<CarmenLogStream>* log);
 
 // A command stopped by a signal before it had anything to write: says so on stderr
 // ("PREFIX: interrupted before any scan was placed; nothing written to DIR", DIR as it

@@ -170,15 +170,19 @@ int RunMapCommand(int argc, char** argv) {
   if (Status s = OutputTransaction::Begin(out, RunOutputNames(), &transaction); !s.ok())
     return ExitCodeFor(s);
   const CarmenReaderOptions& reader_options = config.reader;
-  SensorLog log;
+  // The log is streamed: each pass below (the run, the alignment, the map) reads it again,
+  // and memory holds the map and the keyframes, not the scans.
+  std::unique_ptr<CarmenLogStream> stream;
   const bool quiet = parser.Has("--quiet");
-  if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
+  if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
   if (interrupt.raised()) return NothingWritten("hslam map", interrupt, out);
-  const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  progress.Info("read " + log_path + ": " + std::to_string(scans.size()) + " front-laser scans, " +
-                std::to_string(log.odometry.size()) + " odometry, " +
-                std::to_string(log.imu.size()) + " IMU messages, " + Num(log.Duration()) +
+  const LogSource& log = *stream;
+  const SensorLog& read = stream->summary();
+  const LogSource::Counts& counts = log.counts();
+  progress.Info("read " + log_path + ": " + std::to_string(counts.front_scans) +
+                " front-laser scans, " + std::to_string(counts.odometry) + " odometry, " +
+                std::to_string(counts.imu) + " IMU messages, " + Num(stream->duration_s()) +
                 " s of data");
   progress.Info(MethodSettings(method, config));
   progress.Start();
@@ -191,8 +195,12 @@ int RunMapCommand(int argc, char** argv) {
   controls.stop = interrupt.flag();
   controls.progress = progress.callback();
   controls.on_scan = [&method_ms](int, double ms) { method_ms.push_back(ms); };
+  // A log that changed or vanished since it was opened fails a later replay.
+  const auto reread_failure = [&log_path](const Status& s) {
+    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+  };
   if (method == "odometry") {
-    trajectory = OdometryAtScans(log);
+    if (Status s = OdometryAtScans(log, &trajectory); !s.ok()) return reread_failure(s);
     if (trajectory.empty())
       return ExitCodeFor(Status::InvalidInput(
           log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
@@ -213,12 +221,14 @@ int RunMapCommand(int argc, char** argv) {
     track_stats = hybrid.track;
   } else {
     const bool use_odometry = motion == "odometry";
-    if (use_odometry && log.odometry.empty())
+    if (use_odometry && counts.odometry == 0)
       return ExitCodeFor(Status::InvalidInput(
           log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
     frontend::LaserOdometryOptions options = config.laser_odometry;
     options.use_odometry = use_odometry;
-    trajectory = frontend::RunLaserOdometry(log, options, &track_stats, controls);
+    if (Status s = frontend::RunLaserOdometry(log, options, &track_stats, controls, &trajectory);
+        !s.ok())
+      return reread_failure(s);
   }
   progress.Finish();
   // No scan placed: an empty map and graph would pass for results.
@@ -226,17 +236,19 @@ int RunMapCommand(int argc, char** argv) {
   progress.Info("placed " + std::to_string(trajectory.size()) + " scans after " +
                 Num(std::round(wall.ElapsedSeconds() * 100) / 100) + " s");
   const bool partial = interrupt.raised();
-  // An interrupted run maps the scans it placed.
-  const std::vector<const LaserScan*> mapped_scans(
-      scans.begin(), scans.begin() + std::min(scans.size(), trajectory.size()));
   if (Status s = mapping::CheckMapExtent(trajectory, grid_options); !s.ok())
     return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
   std::vector<double> insert_ms;
-  // A filter stopped before its first scan has no map yet: the empty grid is written.
-  mapping::OccupancyGrid grid =
-      filter != nullptr && filter->stats().scans > 0 && method == "frontend"
-          ? filter->BestMap().Clone()
-          : mapping::BuildMapFromTrajectory(mapped_scans, trajectory, grid_options, &insert_ms);
+  // A filter stopped before its first scan has no map yet: the empty grid is written. An
+  // interrupted run maps the scans it placed.
+  mapping::OccupancyGrid grid;
+  if (filter != nullptr && filter->stats().scans > 0 && method == "frontend") {
+    grid = filter->BestMap().Clone();
+  } else if (Status s =
+                 mapping::BuildMapFromTrajectory(log, trajectory, grid_options, &grid, &insert_ms);
+             !s.ok()) {
+    return reread_failure(s);
+  }
 
   RunReport report;
   report.log_path = log_path;
@@ -245,13 +257,13 @@ int RunMapCommand(int argc, char** argv) {
   report.seed = static_cast<unsigned long long>(seed);
   report.config_path = parser.Get("--config");
   report.config_overrides = parser.GetAll("--set");
-  report.scans_read = static_cast<int>(scans.size());
+  report.scans_read = counts.front_scans;
   report.scans_processed = static_cast<int>(trajectory.size());
   report.partial = partial;
-  report.skipped_lines = log.skipped_lines;
-  report.odometry_jumps = log.odometry_jumps;
-  report.reordered_messages = log.reordered_messages;
-  report.log_duration_s = log.Duration();
+  report.skipped_lines = read.skipped_lines;
+  report.odometry_jumps = read.odometry_jumps;
+  report.reordered_messages = read.reordered_messages;
+  report.log_duration_s = stream->duration_s();
   report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
   if (method == "psm") {
     report.method_counters = {{"matched", track_stats.matched},

@@ -237,7 +237,7 @@ Status BackEnd::AddNode(const LaserScan& scan, int scan_index, const Pose2& pose
   keyframe.id = static_cast<int>(keyframes_.size());
   keyframe.scan_index = scan_index;
   keyframe.time_s = scan.time_s;
-  keyframe.scan = &scan;
+  keyframe.scan = std::make_shared<const LaserScan>(scan);
   if (!keyframes_.empty())
     keyframe.travelled_m = keyframes_.back().travelled_m + (poses_.back().Inverse() * pose).Norm();
   PoseGraphNode node;

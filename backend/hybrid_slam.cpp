@@ -157,7 +157,7 @@ class HybridSlamPipeline {
         if (update.optimized && options_.feedback) Feedback(&filter, back_end);
       }
     }
-    last_scan_ = &scan;
+    last_scan_ = scan;  // copied into last_scan_'s buffers: no allocation once grown
     last_scan_number_ = scan_number;
     last_track_ = input.track;
     scan_times_.push_back(scan.time_s);
@@ -175,7 +175,7 @@ class HybridSlamPipeline {
   // what the first keyframes saw.
   Status AddFinalKeyframe() {
     BackEnd& back_end = *run_->back_end;
-    if (!options_.final_keyframe || last_scan_ == nullptr || back_end.keyframes().empty() ||
+    if (!options_.final_keyframe || last_scan_number_ < 0 || back_end.keyframes().empty() ||
         back_end.keyframes().back().scan_index == last_scan_number_)
       return Status::Ok();
     const Pose2 measured =
@@ -183,8 +183,7 @@ class HybridSlamPipeline {
     if (measured.Norm() < kFinalKeyframeMinMotion &&
         std::abs(measured.yaw) < kFinalKeyframeMinMotion)
       return Status::Ok();
-    if (Status s = back_end.AddKeyframe(*last_scan_, last_scan_number_, measured); !s.ok())
-      return s;
+    if (Status s = back_end.AddKeyframe(last_scan_, last_scan_number_, measured); !s.ok()) return s;
     keyframe_motions_.push_back(measured);
     keyframe_of_scan_.back() = static_cast<int>(back_end.keyframes().size()) - 1;
     relative_.back() = Pose2();
@@ -235,7 +234,7 @@ class HybridSlamPipeline {
   std::vector<double> scan_times_;
   std::vector<int> keyframe_of_scan_;
   std::vector<Pose2> relative_;
-  const LaserScan* last_scan_ = nullptr;
+  LaserScan last_scan_;
   int last_scan_number_ = -1;
   Pose2 last_track_;
 };
@@ -262,22 +261,22 @@ Status HybridSlam::AddScan(const LaserScan& scan, Pose2* pose) {
   return pipeline_->AfterScan(scans_++, scan, input, pose);
 }
 
-Status HybridSlam::Finish(const std::vector<const LaserScan*>& scans) {
+Status HybridSlam::Finish(const LogSource& log) {
   const Stopwatch finish;
   run_.track = front_end_->track_stats();
   if (Status s = pipeline_->AddFinalKeyframe(); !s.ok()) return s;
   if (Status s = run_.back_end->Finish(); !s.ok()) return s;
   run_.trajectory = pipeline_->Place();
-  if (options_.alignment.enabled) {
-    std::vector<const LaserScan*> placed = scans;
-    placed.resize(std::min(placed.size(), run_.trajectory.size()));
-    AlignScansToNeighbours(placed, options_.alignment, &run_.trajectory, &run_.alignment);
-  }
+  if (options_.alignment.enabled)
+    if (Status s =
+            AlignScansToNeighbours(log, options_.alignment, &run_.trajectory, &run_.alignment);
+        !s.ok())
+      return s;
   run_.finish_time_s = finish.ElapsedSeconds();
   return Status::Ok();
 }
 
-Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
+Status RunHybridSlam(const LogSource& log, const HybridSlamOptions& options, HybridSlamRun* run,
                      const RunControls& controls) {
   if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(why);
   if (Status s = frontend::CheckInputs(log, options.filter.motion); !s.ok()) return s;
@@ -290,14 +289,14 @@ Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, Hyb
     Status AddScan(const LaserScan& scan) { return slam.AddScan(scan); }
   } sink{slam};
   std::vector<double> scan_ms;
-  scan_ms.reserve(log.scans.size());
+  scan_ms.reserve(log.counts().front_scans);
   RunControls timed = controls;
   timed.on_scan = [&scan_ms, &controls](int scan, double ms) {
     scan_ms.push_back(ms);
     if (controls.on_scan) controls.on_scan(scan, ms);
   };
   if (Status s = ReplayLog(log, timed, sink); !s.ok()) return s;
-  if (Status s = slam.Finish(log.ScansOf()); !s.ok()) return s;
+  if (Status s = slam.Finish(log); !s.ok()) return s;
   *run = std::move(slam.run());
   run->scan_ms = std::move(scan_ms);
   return Status::Ok();

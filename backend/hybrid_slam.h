@@ -89,8 +89,7 @@ class HybridSlamPipeline;
 
 // The pipeline as a stream: messages in time order in (see frontend::FrontEnd for what
 // each motion source uses), the current pose estimate of each scan out, and Finish() to
-// close the run. Keyframes keep pointers to their scans: every scan given to AddScan must
-// outlive this object.
+// close the run. Keyframes keep copies of their scans: the caller need not keep any.
 class HybridSlam {
  public:
   // The options must be valid (HybridSlamOptions::IsValid); invalid options abort.
@@ -105,9 +104,10 @@ class HybridSlam {
   // estimated (the front end's, in the graph's frame). A back-end failure ends the run.
   Status AddScan(const LaserScan& scan, Pose2* pose = nullptr);
   // Closes the run: the last scan as a keyframe, the last optimisation, every scan placed
-  // from its corrected keyframes, and the alignment pass over `scans` (every scan given
-  // to AddScan, in order). Call once; then run() holds the results.
-  Status Finish(const std::vector<const LaserScan*>& scans);
+  // from its corrected keyframes, and the alignment pass over the scans of `log` (the
+  // scans given to AddScan, replayed again; only that many are used). Call once; then
+  // run() holds the results.
+  Status Finish(const LogSource& log);
 
   HybridSlamRun& run() { return run_; }
 
@@ -121,8 +121,12 @@ class HybridSlam {
 
 // Runs the pipeline over every front-laser scan of `log`, as `controls` say (a log lacking
 // what the motion source needs is InvalidInput); run->scan_ms gets the time per scan.
-Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options, HybridSlamRun* run,
+Status RunHybridSlam(const LogSource& log, const HybridSlamOptions& options, HybridSlamRun* run,
                      const RunControls& controls = {});
+inline Status RunHybridSlam(const SensorLog& log, const HybridSlamOptions& options,
+                            HybridSlamRun* run, const RunControls& controls = {}) {
+  return RunHybridSlam(LoadedLogSource(log), options, run, controls);
+}
 
 // The pose of every scan from corrected keyframes: scan s after keyframe a (and before b)
 // is placed at G_a · rel_s blended, by time, with where keyframe b puts it, rel_s being the

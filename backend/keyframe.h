@@ -1,6 +1,8 @@
 #ifndef HSLAM_BACKEND_KEYFRAME_H_
 #define HSLAM_BACKEND_KEYFRAME_H_
 
+#include <memory>
+
 #include "core/pose2.h"
 #include "core/sensor_data.h"
 
@@ -13,8 +15,8 @@ struct Keyframe {
   // Index of the scan among the log's front-laser scans, and its time.
   int scan_index = 0;
   double time_s = 0.0;
-  // The scan; the log outlives the back end.
-  const LaserScan* scan = nullptr;
+  // The scan, the keyframe's own: the log is streamed, not kept.
+  std::shared_ptr<const LaserScan> scan;
   // Path length travelled from the first keyframe (metres, along the sequential edges).
   double travelled_m = 0.0;
 };

@@ -223,18 +223,22 @@ bool ScanAlignmentOptions::IsValid(std::string* why) const {
   return true;
 }
 
-void AlignScansToNeighbours(const std::vector<const LaserScan*>& scans,
-                            const ScanAlignmentOptions& options, Trajectory* trajectory,
-                            ScanAlignmentStats* stats) {
+Status AlignScansToNeighbours(const LogSource& log, const ScanAlignmentOptions& options,
+                              Trajectory* trajectory, ScanAlignmentStats* stats) {
   const Stopwatch stopwatch;
   ScanAlignmentStats counts;
-  const int n = static_cast<int>(std::min(scans.size(), trajectory->size()));
-  if (n == 0 || !options.enabled) return;
+  const int n = std::min(log.counts().front_scans, static_cast<int>(trajectory->size()));
+  if (n == 0 || !options.enabled) return Status::Ok();
   const int k = options.window_scans;
   LineCells cells;
-  std::vector<Eigen::Vector2d> points;
-  points.reserve(1024);
+  std::vector<Eigen::Vector2d> own_points;
+  own_points.reserve(1024);
   std::vector<Pose2> aligned(n);
+  // The end points of the scans a step needs, [i - k - 1, i + k], at index j % size.
+  std::vector<std::vector<Eigen::Vector2d>> window(2 * k + 2);
+  const auto points_of = [&window](int j) -> std::vector<Eigen::Vector2d>& {
+    return window[j % window.size()];
+  };
   // Adds (+1) or removes (-1) end points at a pose, or scan j's at its current pose.
   const auto add_points = [&cells](const std::vector<Eigen::Vector2d>& robot_points,
                                    const Pose2& pose, double weight) {
@@ -244,34 +248,43 @@ void AlignScansToNeighbours(const std::vector<const LaserScan*>& scans,
                 weight);
   };
   const auto add = [&](int j, double weight) {
-    EndPoints(*scans[j], options.max_range_m, &points);
-    add_points(points, (*trajectory)[j].pose, weight);
+    add_points(points_of(j), (*trajectory)[j].pose, weight);
+  };
+  // Scan i against its neighbours at their placed poses (the window [i - k, i + k]
+  // without i itself), once scan i + k is in; the corrections wait for the pass's end.
+  const auto step = [&](int i) {
+    if (i > 0 && i + k < n) add(i + k, 1.0);
+    if (i - k - 1 >= 0) add(i - k - 1, -1.0);
+    // A scan is not matched against itself.
+    const Pose2& pose = (*trajectory)[i].pose;
+    own_points = points_of(i);
+    add_points(own_points, pose, -1.0);
+    const LineMatch match = MatchToLines(own_points, cells, pose, options);
+    add_points(own_points, pose, 1.0);
+    const Pose2 delta = pose.Inverse() * match.pose;
+    const bool ok = match.converged && delta.Norm() < options.max_correction_m &&
+                    std::abs(delta.yaw) < options.max_correction_rad &&
+                    match.inlier_share >= options.min_inlier_share;
+    aligned[i] = ok ? match.pose : pose;
+    ++(ok ? counts.aligned : counts.rejected);
   };
   for (int pass = 0; pass < options.passes; ++pass) {
     cells.Reset(options.cell_m, SideLog2(*trajectory, n, options));
-    for (int j = 0; j <= std::min(k, n - 1); ++j) add(j, 1.0);
-    // Every scan is matched against its neighbours at their placed poses (the window
-    // [i - k, i + k] without i itself); the corrections are applied after the pass.
-    for (int i = 0; i < n; ++i) {
-      if (i > 0 && i + k < n) add(i + k, 1.0);
-      if (i - k - 1 >= 0) add(i - k - 1, -1.0);
-      // A scan is not matched against itself.
-      const Pose2& pose = (*trajectory)[i].pose;
-      EndPoints(*scans[i], options.max_range_m, &points);
-      add_points(points, pose, -1.0);
-      const LineMatch match = MatchToLines(points, cells, pose, options);
-      add_points(points, pose, 1.0);
-      const Pose2 delta = pose.Inverse() * match.pose;
-      const bool ok = match.converged && delta.Norm() < options.max_correction_m &&
-                      std::abs(delta.yaw) < options.max_correction_rad &&
-                      match.inlier_share >= options.min_inlier_share;
-      aligned[i] = ok ? match.pose : pose;
-      ++(ok ? counts.aligned : counts.rejected);
-    }
+    int next = 0;  // the next scan to match
+    const Status status = ForEachScan(log, [&](int j, const LaserScan& scan) {
+      if (j >= n) return false;
+      EndPoints(scan, options.max_range_m, &points_of(j));
+      if (j <= k) add(j, 1.0);
+      if (j - k >= 0) step(next++);
+      return true;
+    });
+    if (!status.ok()) return status;
+    while (next < n) step(next++);
     for (int i = 0; i < n; ++i) (*trajectory)[i].pose = aligned[i];
   }
   counts.seconds = stopwatch.ElapsedSeconds();
   if (stats != nullptr) *stats = counts;
+  return Status::Ok();
 }
 
 }  // namespace hslam::backend

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/trajectory_io.h"
 
@@ -61,14 +62,19 @@ struct ScanAlignmentStats {
   double seconds = 0.0;
 };
 
-// Refines `trajectory` in place: scans[i] was taken at (*trajectory)[i] (only the first
-// min(sizes) are used). The options must be valid (checked by the caller, as
+// Refines `trajectory` in place: the i-th scan of `log` was taken at (*trajectory)[i] (only
+// the first min(counts) are used; the log is replayed once per pass, and only the window's
+// scans are kept). The options must be valid (checked by the caller, as
 // HybridSlamOptions::IsValid does). Memory is bounded by the window, not by the map:
 // the sums live in a square of cells addressed modulo its side. An empty trajectory, or
-// disabled options, leave it as is.
-void AlignScansToNeighbours(const std::vector<const LaserScan*>& scans,
-                            const ScanAlignmentOptions& options, Trajectory* trajectory,
-                            ScanAlignmentStats* stats = nullptr);
+// disabled options, leave it as is. Errors are the log reader's.
+Status AlignScansToNeighbours(const LogSource& log, const ScanAlignmentOptions& options,
+                              Trajectory* trajectory, ScanAlignmentStats* stats = nullptr);
+inline void AlignScansToNeighbours(const std::vector<const LaserScan*>& scans,
+                                   const ScanAlignmentOptions& options, Trajectory* trajectory,
+                                   ScanAlignmentStats* stats = nullptr) {
+  AlignScansToNeighbours(ScanListSource(scans), options, trajectory, stats);
+}
 
 }  // namespace hslam::backend
 

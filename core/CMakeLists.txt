@@ -1,6 +1,8 @@
 add_library(hslam_core
   pose2.cpp
   sensor_data.cpp
+  log_source.cpp
+  message_reorderer.cpp
   line_reader.cpp
   carmen_reader.cpp
   carmen_writer.cpp

@@ -19,6 +19,7 @@
 #include <set>
 
 #include "core/line_reader.h"
+#include "core/message_reorderer.h"
 #include "core/text_parsing.h"
 
 namespace hslam {
@@ -328,7 +329,8 @@ enum class Added { kNothing, kScan, kOdometry, kImu };
 
 // Reads every line of `path` into *log (messages, counts, skipped lines with their
 // warnings, odometry jumps), calling `after` with what each parsed line added; `after` may
-// take the message out of the log (a stream keeps none). Errors: the file cannot be read,
+// take the message out of the log (a stream keeps none), and stops the reading by
+// returning false. Errors: the file cannot be read,
 // is empty, holds no message, or (strict) has a bad line.
 template <typename After>
 Status ParseLines(const std::string& path, const CarmenReaderOptions& options, SensorLog* log,
@@ -384,7 +386,7 @@ Status ParseLines(const std::string& path, const CarmenReaderOptions& options, S
         added = Added::kImu;
       }
       any_message = any_message || added != Added::kNothing;
-      after(added);
+      if (!after(added)) return Status::Ok();
       continue;
     }
     const std::string message =
@@ -408,7 +410,7 @@ Status ParseLines(const std::string& path, const CarmenReaderOptions& options, S
 
 Status ReadCarmenLog(const std::string& path, const CarmenReaderOptions& options, SensorLog* log) {
   *log = SensorLog();
-  if (Status s = ParseLines(path, options, log, [](Added) {}); !s.ok()) return s;
+  if (Status s = ParseLines(path, options, log, [](Added) { return true; }); !s.ok()) return s;
 
   ResolveLegacyLaserParameters(log);
   const auto by_time = [](const auto& a, const auto& b) { return a.time_s < b.time_s; };
@@ -448,6 +450,7 @@ Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options
                               if (added == Added::kScan)
                                 NoteLargestReading(first.scans.back(), largest);
                               drop(&first, added);
+                              return true;
                             });
       !s.ok())
     return s;
@@ -476,7 +479,96 @@ Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options
       if (visit.imu) visit.imu(summary->imu.back());
     }
     drop(summary, added);
+    return true;
   });
+}
+
+Status CarmenLogStream::Open(const std::string& path, const CarmenReaderOptions& options,
+                             std::unique_ptr<CarmenLogStream>* stream) {
+  std::unique_ptr<CarmenLogStream> opened(new CarmenLogStream(path, options));
+  SensorLog& summary = opened->summary_;
+  Counts& counts = opened->counts_;
+  double largest[2] = {0.0, 0.0};
+  double last_s[3], latest_s = -std::numeric_limits<double>::infinity();
+  std::fill(last_s, last_s + 3, latest_s);
+  double first_s = std::numeric_limits<double>::infinity();
+  int scans_with_pose = 0;
+  // Reordering as ReadCarmenLog counts it (per kind), the window over every message.
+  const auto stamp = [&](int kind, double time_s) {
+    summary.reordered_messages += time_s < last_s[kind];
+    last_s[kind] = time_s;
+    opened->window_s_ = std::max(opened->window_s_, latest_s - time_s);
+    latest_s = std::max(latest_s, time_s);
+    first_s = std::min(first_s, time_s);
+  };
+  const Status status = ParseLines(path, options, &summary, [&](Added added) {
+    if (added == Added::kScan) {
+      const LaserScan& scan = summary.scans.back();
+      NoteLargestReading(scan, largest);
+      stamp(0, scan.time_s);
+      counts.front_scans += scan.sensor_id == 0 ? 1 : 0;
+      scans_with_pose += scan.sensor_id == 0 && scan.odom_pose ? 1 : 0;
+      summary.scans.pop_back();
+    } else if (added == Added::kOdometry) {
+      stamp(1, summary.odometry.back().time_s);
+      ++counts.odometry;
+      summary.odometry.pop_back();
+    } else if (added == Added::kImu) {
+      stamp(2, summary.imu.back().time_s);
+      ++counts.imu;
+      summary.imu.pop_back();
+    }
+    return true;
+  });
+  if (!status.ok()) return status;
+  const LegacyLasers lasers = ResolveLegacyLasers(summary, largest);
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    opened->legacy_range_max_m_[sensor] = lasers.range_max_m[sensor];
+    opened->legacy_T_robot_laser_[sensor] = lasers.T_robot_laser[sensor];
+  }
+  if (counts.odometry == 0 && scans_with_pose > 0) {
+    opened->odometry_from_scans_ = summary.odometry_from_scans = true;
+    counts.odometry = scans_with_pose;
+  }
+  opened->duration_s_ = latest_s > first_s ? latest_s - first_s : 0.0;
+  *stream = std::move(opened);
+  return Status::Ok();
+}
+
+Status CarmenLogStream::Replay(const LogVisitor& visit) const {
+  LegacyLasers lasers;
+  for (int sensor = 0; sensor < 2; ++sensor) {
+    lasers.range_max_m[sensor] = legacy_range_max_m_[sensor];
+    lasers.T_robot_laser[sensor] = legacy_T_robot_laser_[sensor];
+  }
+  MessageReorderer reorderer(window_s_);
+  SensorLog scratch;  // the message being read; the counts and warnings Open() kept
+  bool go_on = true;
+  const Status status = ParseLines(path_, options_, &scratch, [&](Added added) {
+    if (added == Added::kScan) {
+      LaserScan& scan = scratch.scans.back();
+      if (scan.sensor_id == 0) {
+        ApplyLegacyLasers(lasers, &scan);
+        if (odometry_from_scans_ && scan.odom_pose)
+          reorderer.Push(OdometryReading{scan.time_s, *scan.odom_pose, 0.0, 0.0});
+        reorderer.Push(std::move(scan));
+      }
+      scratch.scans.pop_back();
+    } else if (added == Added::kOdometry) {
+      reorderer.Push(scratch.odometry.back());
+      scratch.odometry.pop_back();
+    } else if (added == Added::kImu) {
+      reorderer.Push(scratch.imu.back());
+      scratch.imu.pop_back();
+    }
+    scratch.warnings.clear();
+    scratch.jump_warnings.clear();
+    go_on = reorderer.Emit(visit, false);
+    return go_on;
+  });
+  if (!status.ok()) return status;
+  if (go_on) reorderer.Emit(visit, true);
+  return Status::Ok();
 }
 
 }  // namespace hslam

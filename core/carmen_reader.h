@@ -2,8 +2,10 @@
 #define HSLAM_CORE_CARMEN_READER_H_
 
 #include <functional>
+#include <memory>
 #include <string>
 
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -40,6 +42,44 @@ struct CarmenVisitor {
 };
 Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options,
                      const CarmenVisitor& visit, SensorLog* summary);
+
+// A CARMEN log as a LogSource: read again on each replay, in the order ReadCarmenLog gives,
+// holding only the messages in flight (MessageReorderer), so memory does not grow with
+// the log. Open() reads the file once for what the order needs: the PARAM lines and the
+// legacy lasers' ranges, the counts, and how far messages stray from time order.
+class CarmenLogStream final : public LogSource {
+ public:
+  // Errors as ReadCarmenLog's; a log without a front-laser scan opens.
+  static Status Open(const std::string& path, const CarmenReaderOptions& options,
+                     std::unique_ptr<CarmenLogStream>* stream);
+
+  const Counts& counts() const override { return counts_; }
+  Status Replay(const LogVisitor& visit) const override;
+
+  // All that ReadCarmenLog gives but the messages and the event stream: counts, params,
+  // skipped lines and jumps with their warnings, reordered messages.
+  const SensorLog& summary() const { return summary_; }
+  // From the first message to the last (SensorLog::Duration of the loaded log).
+  double duration_s() const { return duration_s_; }
+  // The largest lateness of a message in the file (seconds; 0 when in time order).
+  double reorder_window_s() const { return window_s_; }
+
+ private:
+  CarmenLogStream(const std::string& path, const CarmenReaderOptions& options)
+      : path_(path), options_(options) {}
+
+  const std::string path_;
+  const CarmenReaderOptions options_;
+  Counts counts_;
+  SensorLog summary_;
+  double duration_s_ = 0.0;
+  double window_s_ = 0.0;
+  // No ODOM lines: front-laser scans' poses are the odometry.
+  bool odometry_from_scans_ = false;
+  // What FLASER and RLASER lack (their max range and mounting), per sensor 0 and 1.
+  double legacy_range_max_m_[2] = {0.0, 0.0};
+  Pose2 legacy_T_robot_laser_[2];
+};
 
 }  // namespace hslam
 

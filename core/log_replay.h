@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 
+#include "core/log_source.h"
 #include "core/resource_usage.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
@@ -16,13 +17,6 @@
 
 namespace hslam {
 
-// Front-laser (sensor 0) scans in `log`.
-inline int CountFrontScans(const SensorLog& log) {
-  int count = 0;
-  for (const LaserScan& scan : log.scans) count += scan.sensor_id == 0 ? 1 : 0;
-  return count;
-}
-
 // What the caller of a run over a log controls: when it stops, and what it hears.
 struct RunControls {
   // The run stops early, with the scans so far, once this becomes true.
@@ -33,33 +27,45 @@ struct RunControls {
   std::function<void(int scan, double ms)> on_scan;
 };
 
-// Feeds every event of `log` to `sink` in time order, as `controls` say.
+// Feeds every message of `source` to `sink` in time order, as `controls` say; a reader's
+// error or the sink's failure ends the replay with it.
+template <typename Sink>
+Status ReplayLog(const LogSource& source, const RunControls& controls, Sink& sink) {
+  const int total = source.counts().front_scans;
+  const auto stopped = [&controls] {
+    return controls.stop != nullptr && controls.stop->load(std::memory_order_relaxed);
+  };
+  int done = 0;
+  Status failure = Status::Ok();
+  LogVisitor visit;
+  visit.odometry = [&](const OdometryReading& reading) {
+    if (stopped()) return false;
+    sink.AddOdometry(reading);
+    return true;
+  };
+  visit.imu = [&](const ImuReading& reading) {
+    if (stopped()) return false;
+    sink.AddImu(reading);
+    return true;
+  };
+  visit.scan = [&](const LaserScan& scan) {
+    if (stopped()) return false;
+    const Stopwatch stopwatch;
+    failure = sink.AddScan(scan);
+    if (!failure.ok()) return false;
+    if (controls.on_scan) controls.on_scan(done, stopwatch.ElapsedMs());
+    ++done;
+    if (controls.progress) controls.progress(done, total);
+    return true;
+  };
+  if (Status s = source.Replay(visit); !s.ok()) return s;
+  return failure;
+}
+
+// ReplayLog over a log in memory.
 template <typename Sink>
 Status ReplayLog(const SensorLog& log, const RunControls& controls, Sink& sink) {
-  const int total = controls.progress ? CountFrontScans(log) : 0;
-  int done = 0;
-  for (const SensorLog::Event& event : log.events) {
-    if (controls.stop != nullptr && controls.stop->load(std::memory_order_relaxed)) break;
-    switch (event.kind) {
-      case SensorLog::Kind::kOdometry:
-        sink.AddOdometry(log.odometry[event.index]);
-        break;
-      case SensorLog::Kind::kImu:
-        sink.AddImu(log.imu[event.index]);
-        break;
-      case SensorLog::Kind::kLaser: {
-        const LaserScan& scan = log.scans[event.index];
-        if (scan.sensor_id != 0) break;
-        const Stopwatch stopwatch;
-        if (Status s = sink.AddScan(scan); !s.ok()) return s;
-        if (controls.on_scan) controls.on_scan(done, stopwatch.ElapsedMs());
-        ++done;
-        if (controls.progress) controls.progress(done, total);
-        break;
-      }
-    }
-  }
-  return Status::Ok();
+  return ReplayLog(LoadedLogSource(log), controls, sink);
 }
 
 }  // namespace hslam

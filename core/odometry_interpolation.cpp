@@ -27,6 +27,30 @@ Trajectory OdometryAtScans(const SensorLog& log, int sensor_id) {
   return trajectory;
 }
 
+Status OdometryAtScans(const LogSource& log, Trajectory* trajectory) {
+  trajectory->clear();
+  if (log.counts().odometry == 0) return Status::Ok();
+  // Scans without a pose of their own are placed once every reading is in: one may need
+  // the reading after it. The readings are small; the scans are not kept.
+  std::vector<OdometryReading> readings;
+  std::vector<std::size_t> unplaced;
+  trajectory->reserve(log.counts().front_scans);
+  LogVisitor visit;
+  visit.odometry = [&](const OdometryReading& reading) {
+    readings.push_back(reading);
+    return true;
+  };
+  visit.scan = [&](const LaserScan& scan) {
+    if (!scan.odom_pose) unplaced.push_back(trajectory->size());
+    trajectory->push_back({scan.time_s, scan.odom_pose.value_or(Pose2())});
+    return true;
+  };
+  if (Status s = log.Replay(visit); !s.ok()) return s;
+  for (const std::size_t i : unplaced)
+    (*trajectory)[i].pose = OdometryAt(readings, (*trajectory)[i].time_s);
+  return Status::Ok();
+}
+
 std::optional<Pose2> StreamOdometry::At(const LaserScan& scan) {
   std::optional<Pose2> pose = scan.odom_pose;
   if (!pose && !readings_.empty()) pose = OdometryAt(readings_, scan.time_s);

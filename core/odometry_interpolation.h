@@ -4,6 +4,7 @@
 #include <optional>
 #include <vector>
 
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/trajectory_io.h"
 
@@ -21,6 +22,9 @@ Pose2 OdometryAt(const std::vector<OdometryReading>& odometry, double time_s);
 // (interpolating ODOM instead moves aces' rotational error from 2.33 to 2.22 degrees).
 // Other scans get ODOM interpolated at their time. Empty when the log has no odometry.
 Trajectory OdometryAtScans(const SensorLog& log, int sensor_id = 0);
+// The same for the front laser of a log source: *trajectory gets one pose per scan (none
+// when the log has no odometry).
+Status OdometryAtScans(const LogSource& log, Trajectory* trajectory);
 
 // OdometryAtScans for a time-ordered stream: the readings are added as they come, and a
 // scan gets the pose it carries, else the readings so far interpolated at its time (the

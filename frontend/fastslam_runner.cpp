@@ -23,17 +23,17 @@ class FrontEndSink {
 
 }  // namespace
 
-Status CheckInputs(const SensorLog& log, MotionSource motion) {
-  if (motion == MotionSource::kOdometry && log.odometry.empty())
+Status CheckInputs(const LogSource& log, MotionSource motion) {
+  if (motion == MotionSource::kOdometry && log.counts().odometry == 0)
     return Status::InvalidInput("no odometry in log; use --motion laser (or an IMU mode)");
   const bool uses_imu = motion == MotionSource::kImuVelocity || motion == MotionSource::kImuPsm;
-  if (uses_imu && log.imu.empty())
+  if (uses_imu && log.counts().imu == 0)
     return Status::InvalidInput(std::string("no IMU messages in log; --motion ") +
                                 MotionSourceName(motion) + " needs them");
   return Status::Ok();
 }
 
-Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
+Status RunFastSlam(const LogSource& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, const RunControls& controls, LaserOdometryStats* track_stats) {
   if (Status s = CheckInputs(log, filter->options().motion); !s.ok()) return s;
   FrontEnd front_end(laser_odometry, filter);

@@ -15,14 +15,19 @@ namespace hslam::frontend {
 
 // Whether `log` has what the motion source needs (wheel odometry; IMU readings); else
 // InvalidInput saying what is missing.
-Status CheckInputs(const SensorLog& log, MotionSource motion);
+Status CheckInputs(const LogSource& log, MotionSource motion);
 
 // Replays `log` through a FrontEnd into `filter` (the inputs each motion source needs: see
 // FrontEnd), as `controls` say. Fails (nothing processed) when the log lacks what the
 // motion source needs. `track_stats` gets the laser odometry's.
-Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
+Status RunFastSlam(const LogSource& log, const LaserOdometryOptions& laser_odometry,
                    FastSlam* filter, const RunControls& controls = {},
                    LaserOdometryStats* track_stats = nullptr);
+inline Status RunFastSlam(const SensorLog& log, const LaserOdometryOptions& laser_odometry,
+                          FastSlam* filter, const RunControls& controls = {},
+                          LaserOdometryStats* track_stats = nullptr) {
+  return RunFastSlam(LoadedLogSource(log), laser_odometry, filter, controls, track_stats);
+}
 
 }  // namespace hslam::frontend
 

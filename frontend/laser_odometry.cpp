@@ -218,8 +218,9 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   return pose;
 }
 
-Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, const RunControls& controls) {
+Status RunLaserOdometry(const LogSource& log, const LaserOdometryOptions& options,
+                        LaserOdometryStats* stats, const RunControls& controls,
+                        Trajectory* trajectory) {
   // The replay's sink: each scan with the wheel odometry at its time.
   struct Sink {
     LaserOdometry odometry;
@@ -232,10 +233,11 @@ Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& op
       return Status::Ok();
     }
   } sink{LaserOdometry(options), {}, {}};
-  sink.trajectory.reserve(log.scans.size());
-  ReplayLog(log, controls, sink);
+  sink.trajectory.reserve(log.counts().front_scans);
+  const Status status = ReplayLog(log, controls, sink);
   *stats = sink.odometry.stats();
-  return std::move(sink.trajectory);
+  *trajectory = std::move(sink.trajectory);
+  return status;
 }
 
 }  // namespace hslam::frontend

@@ -144,8 +144,16 @@ class LaserOdometry {
 // Laser odometry over every front-laser scan of `log`, seeded by the odometry each scan
 // carries (or by ODOM) when options.use_odometry, as `controls` say: one pose per scan, at
 // its time. Fills `stats`.
-Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
-                            LaserOdometryStats* stats, const RunControls& controls = {});
+// A reader's error ends the run with it (*trajectory then holds the scans so far).
+Status RunLaserOdometry(const LogSource& log, const LaserOdometryOptions& options,
+                        LaserOdometryStats* stats, const RunControls& controls,
+                        Trajectory* trajectory);
+inline Trajectory RunLaserOdometry(const SensorLog& log, const LaserOdometryOptions& options,
+                                   LaserOdometryStats* stats, const RunControls& controls = {}) {
+  Trajectory trajectory;
+  RunLaserOdometry(LoadedLogSource(log), options, stats, controls, &trajectory);
+  return trajectory;
+}
 
 }  // namespace hslam::frontend
 

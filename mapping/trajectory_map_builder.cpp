@@ -1,5 +1,6 @@
 #include "mapping/trajectory_map_builder.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,21 @@ OccupancyGrid BuildMapFromTrajectory(const std::vector<const LaserScan*>& scans,
     if (insert_ms != nullptr) insert_ms->push_back(stopwatch.ElapsedMs());
   }
   return grid;
+}
+
+Status BuildMapFromTrajectory(const LogSource& log, const Trajectory& poses,
+                              const OccupancyGridOptions& options, OccupancyGrid* grid,
+                              std::vector<double>* insert_ms) {
+  *grid = OccupancyGrid(options);
+  const int n = std::min(log.counts().front_scans, static_cast<int>(poses.size()));
+  if (insert_ms != nullptr) insert_ms->reserve(n);
+  return ForEachScan(log, [&](int i, const LaserScan& scan) {
+    if (i >= n) return false;
+    const Stopwatch stopwatch;
+    grid->InsertScan(scan, poses[i].pose);
+    if (insert_ms != nullptr) insert_ms->push_back(stopwatch.ElapsedMs());
+    return true;
+  });
 }
 
 Status CheckMapExtent(const Trajectory& poses, const OccupancyGridOptions& options) {

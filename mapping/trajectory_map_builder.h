@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 #include "core/trajectory_io.h"
@@ -16,6 +17,12 @@ namespace hslam::mapping {
 OccupancyGrid BuildMapFromTrajectory(const std::vector<const LaserScan*>& scans,
                                      const Trajectory& poses, const OccupancyGridOptions& options,
                                      std::vector<double>* insert_ms = nullptr);
+// The same over a log's front-laser scans, replayed: the i-th at poses[i].pose, as far as
+// both go (a run stopped early placed fewer scans than the log holds). Errors are the log
+// reader's.
+Status BuildMapFromTrajectory(const LogSource& log, const Trajectory& poses,
+                              const OccupancyGridOptions& options, OccupancyGrid* grid,
+                              std::vector<double>* insert_ms = nullptr);
 
 // Ok when the map of `poses` (their box, max_range_m around) fits options.max_extent_m a
 // side; else InvalidInput naming the first pose beyond (its index and time).

@@ -1,7 +1,7 @@
 include(GoogleTest)
 
 # Test-only helpers: where the shared data lives, temporary folders.
-add_library(hslam_testing testing/test_support.cpp)
+add_library(hslam_testing testing/test_support.cpp testing/log_messages.cpp)
 target_include_directories(hslam_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_testing PUBLIC hslam_core GTest::gtest)
 target_compile_definitions(hslam_testing PRIVATE
@@ -22,3 +22,14 @@ add_subdirectory(backend)
 add_subdirectory(evaluation)
 add_subdirectory(apps)
 add_subdirectory(e2e)
+
+# The README's result blocks (demo, benchmark logs, across CPUs) against this build:
+# scripts/readme_numbers.sh --check, about a minute. Not under the sanitizers (the numbers
+# are the Release build's); skipped (77) without the shared data, except under CI.
+if(NOT HSLAM_SANITIZE)
+  add_test(NAME ReadmeNumbers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme_numbers.sh --check)
+  set_tests_properties(ReadmeNumbers PROPERTIES
+    ENVIRONMENT "HSLAM_BINARY=$<TARGET_FILE:hslam>"
+    SKIP_RETURN_CODE 77
+    TIMEOUT 900)
+endif()

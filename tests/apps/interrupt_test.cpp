@@ -37,7 +37,10 @@ TEST(SignalTest, AnyNumberOfSignalsGiveThePartialOutputsOnce) {
   }));
   for (const int signal_number : {SIGTERM, SIGINT, SIGTERM, SIGTERM, SIGINT, SIGINT})
     kill(pid, signal_number);
-  EXPECT_EQ(testing::WaitForExit(pid), 143);  // 128 + SIGTERM, the first
+  // 128 + the first signal handled: SIGTERM, or SIGINT when both were pending at once
+  // (the kernel hands pending signals over lowest number first; seen on a loaded machine).
+  const int code = testing::WaitForExit(pid);
+  EXPECT_TRUE(code == 143 || code == 130) << code;
   const std::string err = ReadTextFile(dir.File("stderr.txt"));
   EXPECT_EQ(Count(err, "wrote partial outputs to " + out), 1) << err;
   EXPECT_NE(ReadTextFile(out + "/report.json").find("\"partial\": true"), std::string::npos);

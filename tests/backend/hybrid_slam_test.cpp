@@ -137,10 +137,10 @@ TEST(HybridSlamTest, RefusesALogWithoutWhatTheMotionNeeds) {
 }
 
 TEST(PlaceScansTest, ScansFollowTheCorrectionsOfTheirKeyframes) {
-  LaserScan scan;
+  const auto scan = std::make_shared<const LaserScan>();
   std::vector<Keyframe> keyframes(2);
-  keyframes[0] = {0, 0, 0.0, &scan, 0.0};
-  keyframes[1] = {1, 2, 2.0, &scan, 1.0};
+  keyframes[0] = {0, 0, 0.0, scan, 0.0};
+  keyframes[1] = {1, 2, 2.0, scan, 1.0};
   // The front end: keyframe 1 one metre ahead of keyframe 0; the graph moved keyframe 1
   // up by 0.2 m.
   const std::vector<Pose2> motions = {Pose2(), Pose2(1.0, 0.0, 0.0)};
@@ -245,7 +245,7 @@ TEST(HybridSlamStreamTest, MessageByMessageMatchesTheReplayAndTracksOnLine) {
     worst_online_m = std::max(worst_online_m, (now.translation() - truth.translation()).norm());
     scans.push_back(&scan);
   }
-  ASSERT_TRUE(slam.Finish(scans).ok());
+  ASSERT_TRUE(slam.Finish(ScanListSource(scans)).ok());
   const Trajectory& streamed = slam.run().trajectory;
   ASSERT_EQ(streamed.size(), replay.trajectory.size());
   for (std::size_t i = 0; i < streamed.size(); ++i) {

@@ -52,7 +52,7 @@ inline void DriveKeyframes(const SimulationResult& sim, std::vector<Keyframe>* k
     keyframe.id = static_cast<int>(keyframes->size());
     keyframe.scan_index = static_cast<int>(s);
     keyframe.time_s = scans[s]->time_s;
-    keyframe.scan = scans[s];
+    keyframe.scan = std::make_shared<const LaserScan>(*scans[s]);
     keyframe.travelled_m = travelled;
     keyframes->push_back(keyframe);
     poses->push_back(truth);

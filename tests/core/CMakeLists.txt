@@ -1,6 +1,7 @@
 hslam_add_test_suite(core_tests
   pose2_test.cpp
   carmen_reader_test.cpp
+  message_reorderer_test.cpp
   carmen_writer_test.cpp
   trajectory_io_test.cpp
   g2o_io_test.cpp

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <zlib.h>
 
+#include "tests/testing/log_messages.h"
 #include "tests/testing/test_support.h"
 
 namespace hslam {
@@ -144,6 +145,42 @@ TEST(CarmenReaderTest, TheStreamGivesWhatTheWholeReadGives) {
   // A bad file is an error in the stream too.
   WriteTextFile(dir.File("empty.clf"), "");
   EXPECT_FALSE(ScanCarmenLog(dir.File("empty.clf"), {}, visit, &summary).ok());
+}
+
+// The stream's replay is the whole read's event stream, also where the whole read reorders
+// across kinds (a scan stamped before the odometry above it), repeats stamps (odometry
+// before the scan at one instant) and makes odometry of the scans' poses (no ODOM lines).
+TEST(CarmenReaderTest, TheStreamReplaysTheWholeReadInTimeOrder) {
+  TemporaryDirectory dir;
+  const std::string with_odometry = Odom(0.0, 10.0) + Flaser(181, "2.5", 10.05) + Odom(0.1, 10.2) +
+                                    Flaser(181, "7.5", 10.15) + Odom(0.2, 10.1) +
+                                    "IMU 0.1 0.2 0.3 10.3 host 10.3\n" + Flaser(181, "3.5", 10.3) +
+                                    Odom(0.3, 10.3) + Flaser(181, "4.5", 9.0) + Odom(0.4, 10.4) +
+                                    "PARAM robot_frontlaser_offset 0.2 host 0\n";
+  const std::string scans_only =
+      Flaser(181, "2.5", 10.05) + Flaser(181, "7.5", 10.15) + Flaser(181, "3.5", 10.1);
+  for (const std::string& text : {with_odometry, scans_only}) {
+    WriteTextFile(dir.File("s.clf"), text);
+    const SensorLog whole = ReadOk(dir.File("s.clf"));
+    std::unique_ptr<CarmenLogStream> stream;
+    ASSERT_TRUE(CarmenLogStream::Open(dir.File("s.clf"), {}, &stream).ok());
+    EXPECT_EQ(testing::ReplayedMessages(*stream),
+              testing::ReplayedMessages(LoadedLogSource(whole)));
+    EXPECT_EQ(stream->counts().odometry, static_cast<int>(whole.odometry.size()));
+    EXPECT_EQ(stream->summary().odometry_from_scans, whole.odometry_from_scans);
+    EXPECT_EQ(stream->summary().reordered_messages, whole.reordered_messages);
+    EXPECT_EQ(stream->duration_s(), whole.Duration());
+  }
+  // The scan stamped 9.0 after one of 10.3: the window is 1.3 s.
+  WriteTextFile(dir.File("s.clf"), with_odometry);
+  std::unique_ptr<CarmenLogStream> late;
+  ASSERT_TRUE(CarmenLogStream::Open(dir.File("s.clf"), {}, &late).ok());
+  EXPECT_NEAR(late->reorder_window_s(), 1.3, 1e-9);
+  // Errors as the whole read's.
+  std::unique_ptr<CarmenLogStream> stream;
+  WriteTextFile(dir.File("empty.clf"), "");
+  EXPECT_EQ(CarmenLogStream::Open(dir.File("empty.clf"), {}, &stream).code(),
+            Status::Code::kInvalidInput);
 }
 
 TEST(CarmenReaderTest, RobotLaserCarriesAnglesRangeAndOffset) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/carmen_reader.h"
+#include "tests/testing/log_messages.h"
 #include "tests/testing/test_support.h"
 
 namespace hslam {
@@ -29,6 +30,32 @@ TEST_P(SharedLogsTest, ReadsExactCounts) {
   EXPECT_EQ(log.scans.front().size(), expected.beams);
   for (size_t i = 1; i < log.events.size(); ++i)
     ASSERT_LE(log.events[i - 1].time_s, log.events[i].time_s);
+}
+
+// hslam map streams the log: the stream must replay exactly the messages, in exactly the
+// order, of the log read whole (intel's stamps go backwards), and hold only a window of
+// them.
+TEST_P(SharedLogsTest, TheStreamReplaysTheWholeLog) {
+  const Expected& expected = GetParam();
+  HSLAM_REQUIRE_DATA(std::string("radish/") + expected.file, path);
+  SensorLog log;
+  ASSERT_TRUE(ReadCarmenLog(path, {}, &log).ok());
+  std::unique_ptr<CarmenLogStream> stream;
+  ASSERT_TRUE(CarmenLogStream::Open(path, {}, &stream).ok());
+  const LoadedLogSource loaded(log);
+  EXPECT_EQ(stream->counts().front_scans, loaded.counts().front_scans);
+  EXPECT_EQ(stream->counts().odometry, loaded.counts().odometry);
+  EXPECT_EQ(stream->counts().imu, loaded.counts().imu);
+  EXPECT_EQ(stream->duration_s(), log.Duration());
+  EXPECT_EQ(stream->summary().reordered_messages, log.reordered_messages);
+  // What the stream holds: the messages of under a second.
+  EXPECT_LT(stream->reorder_window_s(), 1.0);
+  const std::vector<std::string> streamed = testing::ReplayedMessages(*stream);
+  const std::vector<std::string> whole = testing::ReplayedMessages(loaded);
+  ASSERT_EQ(streamed.size(), whole.size());
+  for (std::size_t i = 0; i < whole.size(); ++i) ASSERT_EQ(streamed[i], whole[i]) << i;
+  // A visitor that says stop ends the replay there.
+  EXPECT_EQ(testing::ReplayedMessages(*stream, 100).size(), 100u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Radish, SharedLogsTest,
