@@ -12,6 +12,7 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/output_transaction.h"
+#include "apps/progress.h"
 #include "core/carmen_reader.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
@@ -98,6 +99,7 @@ struct LocalizeReport {
   std::string motion;
   unsigned long long seed = 0;
   int scans = 0;
+  bool partial = false;  // stopped by a signal
   int skipped_lines = 0;
   double log_duration_s = 0.0;
   double first_scan_time_s = 0.0;
@@ -126,6 +128,7 @@ std::string FormatReport(const LocalizeReport& report,
   }
   json.Key("scans_read").Value(report.scans);
   json.Key("scans_processed").Value(stats.scans);
+  json.Key("partial").Value(report.partial);
   json.Key("skipped_lines").Value(report.skipped_lines);
   json.Key("log_duration_s").Value(report.log_duration_s);
   json.Key("wall_time_s").Value(report.wall_time_s);
@@ -223,6 +226,8 @@ int RunLocalizeCommand(int argc, char** argv) {
   if (Status s = AssembleLocalizeConfig(parser, &config); !s.ok()) return ExitCodeFor(s);
   const frontend::MonteCarloLocalizationOptions& options = config.localization;
 
+  // From here on Ctrl-C stops the run and writes what it has, marked partial.
+  const InterruptFlag interrupt;
   // DIR is locked and known to be writable before anything is read.
   const std::string out = parser.Get("--out");
   std::unique_ptr<OutputTransaction> transaction;
@@ -246,13 +251,14 @@ int RunLocalizeCommand(int argc, char** argv) {
   }
 
   const CarmenReaderOptions& reader_options = config.reader;
-  SensorLog log;
+  // The log is streamed, as in hslam map: memory holds the map and the particles.
+  std::unique_ptr<CarmenLogStream> stream;
   const std::string log_path = parser.Positional(0);
   const bool quiet = parser.Has("--quiet");
-  if (Status s = ReadLogForMapping(log_path, reader_options, quiet, &log); !s.ok())
+  if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
-  const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  if (log.odometry.empty() && motion != "laser")
+  const int scans = stream->counts().front_scans;
+  if (stream->counts().odometry == 0 && motion != "laser")
     return ExitCodeFor(Status::InvalidInput(
         log_path + ": no odometry in log; localize needs ODOM or laser poses, or --motion laser"));
   // The laser-odometry track is the motion unless the wheels are: its time per scan counts
@@ -266,11 +272,23 @@ int RunLocalizeCommand(int argc, char** argv) {
   else
     localizer.StartTracking(initial);
   std::vector<double> scan_ms;
+  ProgressReporter progress("hslam localize", "scans",
+                            quiet ? Verbosity::kQuiet : Verbosity::kNormal);
+  progress.Start();
   RunControls controls;
+  controls.stop = interrupt.flag();
+  controls.progress = progress.callback();
   controls.on_scan = [&scan_ms](int, double ms) { scan_ms.push_back(ms); };
-  const Trajectory trajectory = frontend::RunMonteCarloLocalization(
-      log, &localizer, motion != "odometry" ? &laser_options : nullptr, controls);
-  if (trajectory.size() != scans.size())
+  Trajectory trajectory;
+  if (Status s = frontend::RunMonteCarloLocalization(
+          *stream, &localizer, motion != "odometry" ? &laser_options : nullptr, controls,
+          &trajectory);
+      !s.ok())
+    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+  progress.Finish();
+  if (trajectory.empty() && interrupt.raised())
+    return NothingWritten("hslam localize", interrupt, out);
+  if (trajectory.size() != static_cast<std::size_t>(scans) && !interrupt.raised())
     return ExitCodeFor(Status::Internal(std::string(kPrefix) + "odometry missing for some scans"));
 
   LocalizeReport report;
@@ -281,10 +299,11 @@ int RunLocalizeCommand(int argc, char** argv) {
   report.global = global;
   report.motion = motion;
   report.seed = static_cast<unsigned long long>(options.seed);
-  report.scans = static_cast<int>(scans.size());
-  report.skipped_lines = log.skipped_lines;
-  report.log_duration_s = log.Duration();
-  report.first_scan_time_s = scans.front()->time_s;
+  report.scans = scans;
+  report.partial = interrupt.raised();
+  report.skipped_lines = stream->summary().skipped_lines;
+  report.log_duration_s = stream->duration_s();
+  report.first_scan_time_s = trajectory.front().time_s;
   report.per_scan = Summarize(scan_ms);
 
   const std::string& staging = transaction->staging_dir();
@@ -304,6 +323,13 @@ int RunLocalizeCommand(int argc, char** argv) {
       !s.ok())
     return ExitCodeFor(transaction->AsWrittenToDir(s));
   if (Status s = transaction->Commit(); !s.ok()) return ExitCodeFor(s);
+  if (report.partial) {
+    std::fprintf(stderr,
+                 "hslam localize: interrupted after %zu of %d scans; wrote partial outputs to "
+                 "%s\n",
+                 trajectory.size(), report.scans, out.c_str());
+    return interrupt.exit_code();
+  }
 
   if (!quiet) {
     std::printf(

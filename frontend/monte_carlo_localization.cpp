@@ -584,11 +584,12 @@ void MonteCarloLocalization::ShrinkToTrackingSize(Cloud* cloud) {
   cloud->log_likelihood.assign(options_.particles, 0.0);
 }
 
-Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     const LaserOdometryOptions* laser_odometry,
-                                     const RunControls& controls) {
+Status RunMonteCarloLocalization(const LogSource& log, MonteCarloLocalization* localizer,
+                                 const LaserOdometryOptions* laser_odometry,
+                                 const RunControls& controls, Trajectory* trajectory) {
+  trajectory->clear();
   const bool wheels = laser_odometry == nullptr || laser_odometry->use_odometry;
-  if (wheels && log.odometry.empty()) return Trajectory{};
+  if (wheels && log.counts().odometry == 0) return Status::Ok();
   // The replay's sink: each scan's motion (wheel odometry or the laser track), then the
   // localizer.
   struct Sink {
@@ -610,9 +611,10 @@ Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalizatio
     }
   } sink{localizer, std::nullopt, wheels, {}, {}};
   if (laser_odometry != nullptr) sink.track.emplace(*laser_odometry);
-  sink.trajectory.reserve(log.scans.size());
-  ReplayLog(log, controls, sink);
-  return std::move(sink.trajectory);
+  sink.trajectory.reserve(log.counts().front_scans);
+  const Status status = ReplayLog(log, controls, sink);
+  *trajectory = std::move(sink.trajectory);
+  return status;
 }
 
 }  // namespace hslam::frontend

@@ -218,10 +218,18 @@ class MonteCarloLocalization {
 // pass over the log's messages, as `controls` say: the motion of each scan is the wheel
 // odometry at it, or, with `laser_odometry`, the laser-odometry track (seeded by the wheel
 // odometry when its use_odometry is set; its time counts as the scan's). One pose per
-// scan, at its time. Empty when the motion needs odometry the log lacks.
-Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
-                                     const LaserOdometryOptions* laser_odometry = nullptr,
-                                     const RunControls& controls = {});
+// scan, at its time, in *trajectory: empty when the motion needs odometry the log lacks.
+// Errors are the log reader's.
+Status RunMonteCarloLocalization(const LogSource& log, MonteCarloLocalization* localizer,
+                                 const LaserOdometryOptions* laser_odometry,
+                                 const RunControls& controls, Trajectory* trajectory);
+inline Trajectory RunMonteCarloLocalization(const SensorLog& log, MonteCarloLocalization* localizer,
+                                            const LaserOdometryOptions* laser_odometry = nullptr,
+                                            const RunControls& controls = {}) {
+  Trajectory trajectory;
+  RunMonteCarloLocalization(LoadedLogSource(log), localizer, laser_odometry, controls, &trajectory);
+  return trajectory;
+}
 
 }  // namespace hslam::frontend
 

@@ -85,5 +85,28 @@ TEST(InterruptTest, SigtermWritesPartialOutputsOfLaserOnlyFrontend) {
   ExpectPartialOutputs(dir.File("run"));
 }
 
+// localize too: the poses so far, the map with them, the report marked partial.
+TEST(InterruptTest, SigintWritesPartialOutputsOfLocalize) {
+  TemporaryDirectory dir;
+  ASSERT_EQ(testing::RunHslam("simulate --world office --laps 5 --seed 3 --out " + dir.File("sim")),
+            0);
+  const int status =
+      RunAndSignal({"localize", dir.File("sim/log.clf"), "--map", dir.File("sim/world.yaml"),
+                    "--initial", "0,0,0", "--out", dir.File("run")},
+                   dir.File("stderr.txt"), SIGINT);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << WTERMSIG(status);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << testing::ReadTextFile(dir.File("stderr.txt"));
+  for (const char* name : {"trajectory.tum", "map.png", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir.File("run/") + name)) << name;
+  EXPECT_NE(testing::ReadTextFile(dir.File("run/report.json")).find("\"partial\": true"),
+            std::string::npos);
+  Trajectory trajectory;
+  ASSERT_TRUE(ReadTumTrajectory(dir.File("run/trajectory.tum"), &trajectory).ok());
+  Trajectory truth;
+  ASSERT_TRUE(ReadTumTrajectory(dir.File("sim/groundtruth.tum"), &truth).ok());
+  EXPECT_GT(trajectory.size(), 0u);
+  EXPECT_LT(trajectory.size(), truth.size());
+}
+
 }  // namespace
 }  // namespace hslam
