@@ -27,7 +27,7 @@ int ExitCodeFor(const Status& status) {
 namespace {
 
 // Warns (unless quiet) of what reading the log found: skipped lines, odometry jumps,
-// reordered time stamps (`log` as ReadCarmenLog gives it, or a stream's summary).
+// reordered time stamps (a stream's summary).
 void WarnOfReading(const std::string& path, const SensorLog& log, bool quiet) {
   if (log.skipped_lines > 0 && !quiet) {
     for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
@@ -53,13 +53,6 @@ Status NoFrontLaser(const std::string& path) {
 }
 
 }  // namespace
-
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         SensorLog* log) {
-  if (Status s = ReadCarmenLog(path, options, log); !s.ok()) return s;
-  WarnOfReading(path, *log, quiet);
-  return log->ScansOf(0).empty() ? NoFrontLaser(path) : Status::Ok();
-}
 
 Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          std::unique_ptr<CarmenLogStream>* log) {

@@ -24,12 +24,9 @@ int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
 int RunRefineCommand(int argc, char** argv);
 
-// Reads a CARMEN log for a command that maps or localizes: warns (unless quiet) about
-// skipped lines and reordered time stamps; fails when it has no front-laser scan.
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         SensorLog* log);
-// The same, opened as a stream (hslam map): the log is read again by each replay and
-// never held whole.
+// Opens a CARMEN log as a stream for a command that maps or localizes (each replay reads
+// the file again; the log is never held whole): warns (unless quiet) about skipped lines,
+// odometry jumps and reordered time stamps; fails when it has no front-laser scan.
 Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          std::unique_ptr<CarmenLogStream>* log);
 

@@ -74,17 +74,17 @@ Status ReadEarlierRun(const std::string& dir, EarlierRun* run) {
 }
 
 // Matches the trajectory's poses and the keyframes to the log's front-laser scans by time.
-Status MatchToLog(const std::vector<const LaserScan*>& scans, EarlierRun* run) {
+Status MatchToLog(const std::vector<double>& scan_times, EarlierRun* run) {
   const std::string trajectory_path = run->dir + "/trajectory.tum";
-  if (run->trajectory.size() > scans.size())
+  if (run->trajectory.size() > scan_times.size())
     return Status::InvalidInput(trajectory_path + ": " + std::to_string(run->trajectory.size()) +
-                                " poses, but the log has " + std::to_string(scans.size()) +
+                                " poses, but the log has " + std::to_string(scan_times.size()) +
                                 " front-laser scans");
   for (std::size_t k = 0; k < run->trajectory.size(); ++k)
-    if (std::abs(run->trajectory[k].time_s - scans[k]->time_s) > kTimeToleranceS)
+    if (std::abs(run->trajectory[k].time_s - scan_times[k]) > kTimeToleranceS)
       return Status::InvalidInput(trajectory_path + ": pose " + std::to_string(k) + " (t " +
                                   Time(run->trajectory[k].time_s) + ") is not at the log's scan " +
-                                  std::to_string(k) + " (t " + Time(scans[k]->time_s) + ")");
+                                  std::to_string(k) + " (t " + Time(scan_times[k]) + ")");
   // Keyframe times increase (ReadBackEndOutputs), so one pass over the scans finds them.
   const Trajectory& keyframes = run->back_end.keyframes;
   const int placed = static_cast<int>(run->trajectory.size());
@@ -92,10 +92,10 @@ Status MatchToLog(const std::vector<const LaserScan*>& scans, EarlierRun* run) {
   int s = 0;
   for (std::size_t i = 0; i < keyframes.size(); ++i) {
     const double t = keyframes[i].time_s;
-    while (s + 1 < placed && scans[s]->time_s < t - kTimeToleranceS) ++s;
+    while (s + 1 < placed && scan_times[s] < t - kTimeToleranceS) ++s;
     // Of two scans within the tolerance, the nearer.
-    if (s + 1 < placed && std::abs(scans[s + 1]->time_s - t) < std::abs(scans[s]->time_s - t)) ++s;
-    if (placed == 0 || std::abs(scans[s]->time_s - t) > kTimeToleranceS ||
+    if (s + 1 < placed && std::abs(scan_times[s + 1] - t) < std::abs(scan_times[s] - t)) ++s;
+    if (placed == 0 || std::abs(scan_times[s] - t) > kTimeToleranceS ||
         (!run->keyframe_scans.empty() && s <= run->keyframe_scans.back()))
       return Status::InvalidInput(run->dir + "/keyframes.tum: keyframe " + std::to_string(i) +
                                   " (t " + Time(t) +
@@ -178,13 +178,37 @@ int RunRefineCommand(int argc, char** argv) {
   if (Status s = ReadEarlierRun(run_dir, &earlier); !s.ok()) return ExitCodeFor(s);
   const bool quiet = parser.Has("--quiet");
   const std::string log_path = parser.Get("--log");
-  SensorLog log;
-  if (Status s = ReadLogForMapping(log_path, config.reader, quiet, &log); !s.ok())
+  // The log is streamed: one replay for the scans' times, one for the keyframes' scans,
+  // one for the map.
+  std::unique_ptr<CarmenLogStream> stream;
+  if (Status s = OpenLogForMapping(log_path, config.reader, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
-  const std::vector<const LaserScan*> scans = log.ScansOf(0);
-  if (Status s = MatchToLog(scans, &earlier); !s.ok()) return ExitCodeFor(s);
+  const auto reread_failure = [&log_path](const Status& s) {
+    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+  };
+  std::vector<double> scan_times;
+  scan_times.reserve(stream->counts().front_scans);
+  if (Status s = ForEachScan(*stream,
+                             [&](int, const LaserScan& scan) {
+                               scan_times.push_back(scan.time_s);
+                               return true;
+                             });
+      !s.ok())
+    return reread_failure(s);
+  if (Status s = MatchToLog(scan_times, &earlier); !s.ok()) return ExitCodeFor(s);
   const BackEndRecord& record = earlier.back_end;
   const int keyframe_count = static_cast<int>(record.keyframes.size());
+  std::vector<LaserScan> keyframe_scans(keyframe_count);
+  int copied = 0;
+  if (Status s =
+          ForEachScan(*stream,
+                      [&](int index, const LaserScan& scan) {
+                        if (copied < keyframe_count && index == earlier.keyframe_scans[copied])
+                          keyframe_scans[copied++] = scan;
+                        return copied < keyframe_count;
+                      });
+      !s.ok())
+    return reread_failure(s);
 
   ProgressReporter progress("hslam refine", "keyframes",
                             quiet ? Verbosity::kQuiet : Verbosity::kNormal);
@@ -196,12 +220,13 @@ int RunRefineCommand(int argc, char** argv) {
     const Stopwatch stopwatch;
     const int scan_index = earlier.keyframe_scans[i];
     const backend::PoseGraphEdge* sequential = i > 0 ? &record.sequential[i - 1] : nullptr;
-    if (Status s = back_end.AddKeyframeWithEdge(*scans[scan_index], scan_index,
+    if (Status s = back_end.AddKeyframeWithEdge(keyframe_scans[i], scan_index,
                                                 record.keyframes[i].pose, sequential);
         !s.ok())
       return ExitCodeFor(s.code() == Status::Code::kInvalidInput
                              ? Status::InvalidInput(run_dir + "/graph.g2o: " + s.message())
                              : s);
+    keyframe_scans[i] = LaserScan();  // the back end keeps its own copy
     scan_ms[scan_index] += stopwatch.ElapsedMs();
     progress.Update(i + 1, keyframe_count);
   }
@@ -220,24 +245,24 @@ int RunRefineCommand(int argc, char** argv) {
   const double finish_s = finish.ElapsedSeconds();
 
   const Trajectory trajectory = PlaceEarlierScans(earlier, back_end, mapped_scans);
-  const std::vector<const LaserScan*> mapped(scans.begin(), scans.begin() + mapped_scans);
   if (Status s = mapping::CheckMapExtent(trajectory, config.grid); !s.ok())
     return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
-  const mapping::OccupancyGrid grid =
-      mapping::BuildMapFromTrajectory(mapped, trajectory, config.grid);
+  mapping::OccupancyGrid grid;
+  if (Status s = mapping::BuildMapFromTrajectory(*stream, trajectory, config.grid, &grid); !s.ok())
+    return reread_failure(s);
 
   RunReport report;
   report.log_path = log_path;
   report.method = "refine";
   report.config_path = parser.Get("--config");
   report.config_overrides = parser.GetAll("--set");
-  report.scans_read = static_cast<int>(scans.size());
+  report.scans_read = static_cast<int>(scan_times.size());
   report.scans_processed = mapped_scans;
   report.partial = partial;
-  report.skipped_lines = log.skipped_lines;
-  report.odometry_jumps = log.odometry_jumps;
-  report.reordered_messages = log.reordered_messages;
-  report.log_duration_s = log.Duration();
+  report.skipped_lines = stream->summary().skipped_lines;
+  report.odometry_jumps = stream->summary().odometry_jumps;
+  report.reordered_messages = stream->summary().reordered_messages;
+  report.log_duration_s = stream->duration_s();
   report.per_scan = Summarize(scan_ms);
   FillBackEndReport(back_end.stats(), &report);
   report.method_counters.emplace_back("finish_s", finish_s);
