@@ -20,6 +20,8 @@ add_library(hslam_apps
   progress.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
+# The version of project(), in --version and every report.json.
+target_compile_definitions(hslam_apps PUBLIC HSLAM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_backend hslam_evaluation)
 # compare reads the runs' report.json (JSON is YAML) with yaml-cpp; config reads the
 # configuration files.

@@ -5,6 +5,28 @@
 
 namespace hslam::apps {
 
+void WriteReportHeader(const ReportHeader& header, JsonWriter* json) {
+  json->Key("hslam_version").Value(kHslamVersion);
+  json->Key("log").Value(header.log_path);
+  if (!header.map_path.empty()) json->Key("map").Value(header.map_path);
+  json->Key("method").Value(header.method);
+  if (!header.mode.empty()) json->Key("mode").Value(header.mode);
+  json->Key("motion").Value(header.motion);
+  json->Key("seed").Value(static_cast<long long>(header.seed));
+  if (!header.config_path.empty()) json->Key("config").Value(header.config_path);
+  if (!header.config_overrides.empty()) {
+    json->Key("config_overrides").BeginArray();
+    for (const std::string& assignment : header.config_overrides) json->Value(assignment);
+    json->EndArray();
+  }
+}
+
+void AddConfigurationOptions(const std::string& example, ArgumentParser* parser) {
+  parser->AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
+  parser->AddRepeatedOption("--set", "KEY=VALUE",
+                            "override one configuration key (e.g. " + example + ")");
+}
+
 std::string Num(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%g", value);

@@ -3,10 +3,12 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "apps/argument_parser.h"
 #include "apps/interrupt.h"
 #include "core/carmen_reader.h"
+#include "core/json_writer.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -35,6 +37,28 @@ Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& opt
 // was) and returns the interrupted exit code.
 int NothingWritten(const std::string& prefix, const InterruptFlag& interrupt,
                    const std::string& dir);
+
+// The program's version (project(VERSION) in CMakeLists.txt).
+constexpr const char* kHslamVersion = HSLAM_VERSION;
+
+// What every report.json opens with, in this order: the version, the log, the map (when
+// localizing), the method and mode, the motion, the seed, the --config file and the --set
+// assignments (each only when given).
+struct ReportHeader {
+  std::string log_path;
+  std::string map_path;  // "": not written
+  std::string method;
+  std::string mode;  // "": not written
+  std::string motion;
+  unsigned long long seed = 0;
+  std::string config_path;
+  std::vector<std::string> config_overrides;
+};
+void WriteReportHeader(const ReportHeader& header, JsonWriter* json);
+
+// The --config FILE and repeatable --set KEY=VALUE options of a command that reads the
+// configuration; `example` is a key=value shown in the help.
+void AddConfigurationOptions(const std::string& example, ArgumentParser* parser);
 
 // A number in its shortest usual form ("0.05", "2691.4").
 std::string Num(double value);

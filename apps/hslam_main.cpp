@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (command == "--version") {
-    std::cout << "hslam 0.1.0\n";
+    std::cout << "hslam " << kHslamVersion << "\n";
     return 0;
   }
   try {

@@ -113,19 +113,16 @@ std::string FormatReport(const LocalizeReport& report,
   const frontend::MonteCarloLocalizationStats& stats = localizer.stats();
   JsonWriter json;
   json.BeginObject();
-  json.Key("hslam_version").Value("0.1.0");
-  json.Key("log").Value(report.log_path);
-  json.Key("map").Value(report.map_path);
-  json.Key("method").Value("mcl");
-  json.Key("mode").Value(report.global ? "global" : "tracking");
-  json.Key("motion").Value(report.motion);
-  json.Key("seed").Value(static_cast<long long>(report.seed));
-  if (!report.config_path.empty()) json.Key("config").Value(report.config_path);
-  if (!report.config_overrides.empty()) {
-    json.Key("config_overrides").BeginArray();
-    for (const std::string& assignment : report.config_overrides) json.Value(assignment);
-    json.EndArray();
-  }
+  ReportHeader header;
+  header.log_path = report.log_path;
+  header.map_path = report.map_path;
+  header.method = "mcl";
+  header.mode = report.global ? "global" : "tracking";
+  header.motion = report.motion;
+  header.seed = report.seed;
+  header.config_path = report.config_path;
+  header.config_overrides = report.config_overrides;
+  WriteReportHeader(header, &json);
   json.Key("scans_read").Value(report.scans);
   json.Key("scans_processed").Value(stats.scans);
   json.Key("partial").Value(report.partial);
@@ -203,9 +200,7 @@ int RunLocalizeCommand(int argc, char** argv) {
   parser.AddFlag("--strict",
                  "fail on the first bad log line instead of skipping it (reader.strict)");
   parser.AddFlag("--quiet", "print nothing but errors");
-  parser.AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
-  parser.AddRepeatedOption("--set", "KEY=VALUE",
-                           "override one configuration key (e.g. localization.particles=500)");
+  AddConfigurationOptions("localization.particles=500", &parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;

@@ -123,9 +123,7 @@ int RunMapCommand(int argc, char** argv) {
   parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
   parser.AddFlag("--quiet", "print nothing but errors (no progress)");
   parser.AddFlag("--verbose", "also print what was read and the method's settings");
-  parser.AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
-  parser.AddRepeatedOption("--set", "KEY=VALUE",
-                           "override one configuration key (e.g. frontend.energy_c=80)");
+  AddConfigurationOptions("frontend.energy_c=80", &parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;

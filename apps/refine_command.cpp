@@ -151,9 +151,7 @@ int RunRefineCommand(int argc, char** argv) {
                    std::nullopt, true);
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddFlag("--quiet", "print nothing but errors (no progress)");
-  parser.AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
-  parser.AddRepeatedOption("--set", "KEY=VALUE",
-                           "override one configuration key (e.g. backend.loop.max_candidates=4)");
+  AddConfigurationOptions("backend.loop.max_candidates=4", &parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;

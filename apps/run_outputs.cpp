@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <numeric>
 
+#include "apps/commands.h"
 #include "apps/html_report.h"
 #include "core/file_io.h"
 #include "core/json_writer.h"
@@ -18,17 +19,14 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map,
                          double peak_memory_mib) {
   JsonWriter json;
   json.BeginObject();
-  json.Key("hslam_version").Value("0.1.0");
-  json.Key("log").Value(report.log_path);
-  json.Key("method").Value(report.method);
-  json.Key("motion").Value(report.motion);
-  json.Key("seed").Value(static_cast<long long>(report.seed));
-  if (!report.config_path.empty()) json.Key("config").Value(report.config_path);
-  if (!report.config_overrides.empty()) {
-    json.Key("config_overrides").BeginArray();
-    for (const std::string& assignment : report.config_overrides) json.Value(assignment);
-    json.EndArray();
-  }
+  ReportHeader header;
+  header.log_path = report.log_path;
+  header.method = report.method;
+  header.motion = report.motion;
+  header.seed = report.seed;
+  header.config_path = report.config_path;
+  header.config_overrides = report.config_overrides;
+  WriteReportHeader(header, &json);
   json.Key("partial").Value(report.partial);
   json.Key("scans_read").Value(report.scans_read);
   json.Key("scans_processed").Value(report.scans_processed);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +18,7 @@ namespace hslam::evaluation {
 namespace {
 
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
+// map_server's unknown pixel (mapping::kUnknownPixel; evaluation sits beside mapping).
 constexpr std::uint8_t kUnknownPixel = 205;
 // Sub-pixel bits for OpenCV drawing: vertices at 1/16 pixel, so lines do not jitter.
 constexpr int kShiftBits = 4;

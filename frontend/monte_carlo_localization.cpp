@@ -10,6 +10,7 @@
 
 #include "core/log_replay.h"
 #include "core/odometry_interpolation.h"
+#include "core/random.h"
 #include "core/resource_usage.h"
 #include "mapping/map_image.h"
 
@@ -17,22 +18,9 @@ namespace hslam::frontend {
 namespace {
 
 constexpr double kNegativeInfinity = -std::numeric_limits<double>::infinity();
-// 2^-53: the top 53 bits of a 64-bit draw map onto [0, 1) exactly, the same on every
-// standard library (std::uniform_real_distribution is implementation-defined).
-constexpr double kTwoToMinus53 = 1.0 / 9007199254740992.0;
-// TrinaryImage values.
-constexpr std::uint8_t kOccupiedPixel = 0;
-constexpr std::uint8_t kUnknownPixel = 205;
-constexpr std::uint8_t kFreePixel = 254;
-
-double UniformUnit(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * kTwoToMinus53;
-}
-
-// A uniform index in [0, n), n >= 1.
-std::size_t UniformIndex(std::mt19937_64& rng, std::size_t n) {
-  return std::min(n - 1, static_cast<std::size_t>(UniformUnit(rng) * static_cast<double>(n)));
-}
+using mapping::kFreePixel;
+using mapping::kOccupiedPixel;
+using mapping::kUnknownPixel;
 
 // The pose moved by Gaussian noise (metres, radians, 1 sigma).
 Pose2 Jitter(const Pose2& pose, double sigma_xy_m, double sigma_yaw_rad, std::mt19937_64& rng) {

@@ -7,18 +7,13 @@
 #include <limits>
 #include <utility>
 
+#include "core/random.h"
+
 namespace hslam::frontend {
 namespace {
 
 constexpr double kNegativeInfinity = -std::numeric_limits<double>::infinity();
 constexpr int kMaxCount = 1000000;
-// 2^-53: maps the top 53 bits of a 64-bit draw onto [0, 1) exactly, the same on every
-// standard library (std::uniform_real_distribution is implementation-defined).
-constexpr double kTwoToMinus53 = 1.0 / 9007199254740992.0;
-
-double UniformUnit(std::mt19937_64& rng) {
-  return static_cast<double>(rng() >> 11) * kTwoToMinus53;
-}
 
 // log(sum_i exp(l_i)) over the finite log weights; -inf if none is finite. Subtracting the
 // maximum first keeps exp() from underflowing when every l_i is hugely negative.

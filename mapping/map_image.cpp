@@ -12,7 +12,6 @@
 namespace hslam::mapping {
 namespace {
 
-constexpr std::uint8_t kUnknownPixel = 205;
 // Sub-pixel bits for OpenCV drawing: vertices at 1/8 pixel, so lines do not jitter.
 constexpr int kShiftBits = 3;
 constexpr double kShiftScale = 1 << kShiftBits;

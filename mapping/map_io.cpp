@@ -356,11 +356,11 @@ cv::Mat TrinaryImage(const MapImage& map) {
   for (int v = 0; v < 256; ++v) {
     double p = map.negate ? v / 255.0 : (255 - v) / 255.0;
     if (map.mode == MapMode::kRaw) p = v <= 100 ? v / 100.0 : -1.0;
-    std::uint8_t value = 205;
+    std::uint8_t value = kUnknownPixel;
     if (p > map.occupied_thresh) {
-      value = 0;
+      value = kOccupiedPixel;
     } else if (p >= 0.0 && p < map.free_thresh) {
-      value = 254;
+      value = kFreePixel;
     }
     table[v] = value;
   }

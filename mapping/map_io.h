@@ -1,6 +1,7 @@
 #ifndef HSLAM_MAPPING_MAP_IO_H_
 #define HSLAM_MAPPING_MAP_IO_H_
 
+#include <cstdint>
 #include <opencv2/core.hpp>
 #include <string>
 
@@ -11,6 +12,11 @@ namespace hslam::mapping {
 
 // How map_server turns pixel values into occupancy (the YAML's optional `mode`).
 enum class MapMode { kTrinary, kScale, kRaw };
+
+// map_server's trinary pixel values.
+constexpr std::uint8_t kFreePixel = 254;
+constexpr std::uint8_t kOccupiedPixel = 0;
+constexpr std::uint8_t kUnknownPixel = 205;
 
 // A map in ROS map_server form: an 8-bit image (row 0 = top = largest y) with 254 free,
 // 0 occupied and 205 unknown, its resolution and the pose of the lower-left pixel.

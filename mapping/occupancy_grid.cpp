@@ -419,7 +419,7 @@ MapImage OccupancyGrid::ToMapImage(const MapExportOptions& options) const {
   map.occupied_thresh = options.occupied_thresh;
   map.free_thresh = options.free_thresh;
   if (!known_bounds_) {
-    map.image = cv::Mat(1, 1, CV_8UC1, cv::Scalar(205));
+    map.image = cv::Mat(1, 1, CV_8UC1, cv::Scalar(kUnknownPixel));
     return map;
   }
   const int margin = std::clamp(options.margin_cells, 0, kMaxMapImageSide);
@@ -445,12 +445,12 @@ MapImage OccupancyGrid::ToMapImage(const MapExportOptions& options) const {
       const Value* cells = tile == nullptr ? nullptr : tile->cells + OffsetInTile(y) * kTileSize;
       for (; x <= span_end; ++x) {
         const Value v = cells == nullptr ? kUnknownValue : cells[OffsetInTile(x)];
-        std::uint8_t pixel = 205;
+        std::uint8_t pixel = kUnknownPixel;
         if (IsKnownValue(v)) {
           if (v >= occupied_value) {
-            pixel = 0;
+            pixel = kOccupiedPixel;
           } else if (v <= free_value) {
-            pixel = 254;
+            pixel = kFreePixel;
           }
         }
         out[x - box.min.x] = pixel;

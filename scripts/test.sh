@@ -14,11 +14,10 @@ scripts/setup.sh
 ctest --test-dir build --output-on-failure --timeout 900 -j "$(nproc)"
 
 if [[ "${HSLAM_SKIP_SANITIZERS:-0}" != 1 ]]; then
-  # The accuracy runs on the shared logs (every *AccuracyTest, compare's Intel run) take
-  # minutes under the sanitizers; stage 1 checks their numbers and the simulated tests
-  # drive the same code. The logs are still read here by SharedLogsTest,
-  # SharedLogsMetricTest and MapCommandTest.IntelOdometry*.
-  skip_under_sanitizers='AccuracyTest\.|CompareCommandTest\.IntelRelationErrors'
+  # The accuracy runs on the shared logs (label "accuracy": every *AccuracyTest, compare's
+  # Intel run; tests/CMakeLists.txt) take minutes under the sanitizers; stage 1 checks their
+  # numbers and the simulated tests drive the same code. The logs are still read here by
+  # SharedLogsTest, SharedLogsMetricTest and MapCommandTest.IntelOdometry*.
   generator=()
   if command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
   if [[ ! -f build-sanitize/CMakeCache.txt ]]; then
@@ -29,7 +28,7 @@ if [[ "${HSLAM_SKIP_SANITIZERS:-0}" != 1 ]]; then
   cmake --build build-sanitize --parallel "$(nproc)"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
     ctest --test-dir build-sanitize --output-on-failure --timeout 1800 -j "$(nproc)" \
-    -E "$skip_under_sanitizers"
+    -LE accuracy
 fi
 
 if [[ "${HSLAM_SKIP_FUZZ:-0}" != 1 ]]; then

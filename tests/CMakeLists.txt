@@ -8,11 +8,17 @@ target_compile_definitions(hslam_testing PRIVATE
   HSLAM_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   HSLAM_BINARY_PATH="${CMAKE_BINARY_DIR}/bin/hslam")
 
-# One executable per source folder; each test file mirrors a source file.
+# One executable per source folder; each test file mirrors a source file. The tests
+# matching HSLAM_ACCURACY_TESTS (a gtest filter) get the label "accuracy": the runs on the
+# shared logs, which scripts/test.sh leaves out under the sanitizers (ctest -LE accuracy).
+set(HSLAM_ACCURACY_TESTS "*AccuracyTest.*:CompareCommandTest.IntelRelationErrors*")
 function(hslam_add_test_suite name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE hslam_testing GTest::gtest_main hslam_apps)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_FILTER "-${HSLAM_ACCURACY_TESTS}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${name} TEST_FILTER "${HSLAM_ACCURACY_TESTS}" DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 LABELS accuracy)
 endfunction()
 
 add_subdirectory(core)
