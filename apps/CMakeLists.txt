@@ -4,6 +4,7 @@ add_library(hslam_apps
   info_command.cpp
   simulate_command.cpp
   map_command.cpp
+  map_methods.cpp
   back_end_outputs.cpp
   refine_command.cpp
   run_outputs.cpp

@@ -9,18 +9,15 @@
 #include "apps/commands.h"
 #include "apps/config.h"
 #include "apps/interrupt.h"
+#include "apps/map_methods.h"
 #include "apps/output_transaction.h"
 #include "apps/progress.h"
 #include "apps/run_outputs.h"
-#include "backend/hybrid_slam.h"
 #include "core/carmen_reader.h"
 #include "core/file_io.h"
-#include "core/odometry_interpolation.h"
 #include "core/resource_usage.h"
 #include "core/trajectory_io.h"
 #include "frontend/fastslam.h"
-#include "frontend/fastslam_runner.h"
-#include "frontend/laser_odometry.h"
 #include "mapping/trajectory_map_builder.h"
 
 namespace hslam::apps {
@@ -97,33 +94,55 @@ std::string MethodSettings(const std::string& method, const HslamConfig& config)
   return line;
 }
 
+// The options of hslam map.
+void AddMapOptions(ArgumentParser* parser) {
+  parser->AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
+  parser->AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
+  parser->AddOption("--method", "NAME", "hybrid, frontend, psm or odometry", "hybrid");
+  parser->AddOption("--motion", "MODEL",
+                    "odometry (wheel odometry with PSM), laser (ignore odometry), imu-velocity or "
+                    "imu-psm (IMU + laser; hybrid and frontend)",
+                    "odometry");
+  parser->AddOption("--particles", "N", "particles of the frontend filter", "50");
+  parser->AddOption("--map-mode", "MODE",
+                    "weighted (one particle-weighted grid, Eq. 2) or per-particle (the filter of "
+                    "hybrid and frontend)",
+                    "weighted");
+  parser->AddOption("--measurement", "MODEL",
+                    "energy (Eq. 2) or likelihood-field particle weights (hybrid, frontend)",
+                    "energy");
+  parser->AddOption("--threads", "N",
+                    "threads of the filter's particle loop (the output does not depend on it)",
+                    "2");
+  parser->AddOption("--resolution", "M", "map cell size in metres", "0.05");
+  parser->AddOption("--seed", "N", "random seed (methods with sampling)", "1");
+  parser->AddFlag("--strict", "fail on the first bad log line instead of skipping it");
+  parser->AddFlag("--quiet", "print nothing but errors (no progress)");
+  parser->AddFlag("--verbose", "also print what was read and the method's settings");
+  AddConfigurationOptions("frontend.energy_c=80", parser);
+}
+
+// What a finished run prints on stdout (unless --quiet).
+void PrintSummary(const RunReport& report, double wall_s, const std::string& out, bool back_end) {
+  std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",
+              report.log_path.c_str(), report.scans_processed, report.log_duration_s,
+              report.method.c_str(), wall_s, report.per_scan.mean_ms);
+  if (!report.method_counters.empty()) {
+    std::string counters = report.method + ":";
+    for (const auto& [name, value] : report.method_counters)
+      counters += " " + name + " " + Num(value) + ",";
+    counters.pop_back();
+    std::printf("%s\n", counters.c_str());
+  }
+  std::printf("wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json, report.html%s}\n",
+              out.c_str(), back_end ? ", graph.g2o, keyframes.tum" : "");
+}
+
 }  // namespace
 
 int RunMapCommand(int argc, char** argv) {
   ArgumentParser parser("map", kSummary);
-  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
-  parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
-  parser.AddOption("--method", "NAME", "hybrid, frontend, psm or odometry", "hybrid");
-  parser.AddOption("--motion", "MODEL",
-                   "odometry (wheel odometry with PSM), laser (ignore odometry), imu-velocity or "
-                   "imu-psm (IMU + laser; hybrid and frontend)",
-                   "odometry");
-  parser.AddOption("--particles", "N", "particles of the frontend filter", "50");
-  parser.AddOption("--map-mode", "MODE",
-                   "weighted (one particle-weighted grid, Eq. 2) or per-particle (the filter of "
-                   "hybrid and frontend)",
-                   "weighted");
-  parser.AddOption("--measurement", "MODEL",
-                   "energy (Eq. 2) or likelihood-field particle weights (hybrid, frontend)",
-                   "energy");
-  parser.AddOption("--threads", "N",
-                   "threads of the filter's particle loop (the output does not depend on it)", "2");
-  parser.AddOption("--resolution", "M", "map cell size in metres", "0.05");
-  parser.AddOption("--seed", "N", "random seed (methods with sampling)", "1");
-  parser.AddFlag("--strict", "fail on the first bad log line instead of skipping it");
-  parser.AddFlag("--quiet", "print nothing but errors (no progress)");
-  parser.AddFlag("--verbose", "also print what was read and the method's settings");
-  AddConfigurationOptions("frontend.energy_c=80", &parser);
+  AddMapOptions(&parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;
@@ -144,9 +163,7 @@ int RunMapCommand(int argc, char** argv) {
   if (method == "odometry" && motion != "odometry")
     return ExitCodeFor(
         Status::InvalidInput("hslam map: --method odometry needs --motion odometry"));
-  const frontend::FastSlamOptions filter_options = config.FilterOptions();
   const mapping::OccupancyGridOptions& grid_options = config.grid;
-  const std::uint64_t seed = filter_options.seed;
   ProgressReporter progress("hslam map", "scans",
                             parser.Has("--quiet")     ? Verbosity::kQuiet
                             : parser.Has("--verbose") ? Verbosity::kVerbose
@@ -184,75 +201,41 @@ int RunMapCommand(int argc, char** argv) {
                 " s of data");
   progress.Info(MethodSettings(method, config));
   progress.Start();
-  std::vector<double> method_ms;
-  frontend::LaserOdometryStats track_stats;
-  std::unique_ptr<frontend::FastSlam> filter;
-  backend::HybridSlamRun hybrid;
-  Trajectory trajectory;
   RunControls controls;
   controls.stop = interrupt.flag();
   controls.progress = progress.callback();
-  controls.on_scan = [&method_ms](int, double ms) { method_ms.push_back(ms); };
-  // A log that changed or vanished since it was opened fails a later replay.
-  const auto reread_failure = [&log_path](const Status& s) {
+  MapMethodResult result;
+  // A log that changed or vanished since it was opened fails a later replay too.
+  const auto log_failure = [&log_path](const Status& s) {
     return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
   };
-  if (method == "odometry") {
-    if (Status s = OdometryAtScans(log, &trajectory); !s.ok()) return reread_failure(s);
-    if (trajectory.empty())
-      return ExitCodeFor(Status::InvalidInput(
-          log_path + ": no odometry in log; --method odometry needs ODOM or laser poses"));
-  } else if (method == "frontend") {
-    filter = std::make_unique<frontend::FastSlam>(filter_options);
-    if (Status s =
-            frontend::RunFastSlam(log, config.laser_odometry, filter.get(), controls, &track_stats);
-        !s.ok())
-      return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
-    trajectory = filter->BestTrajectory();
-  } else if (method == "hybrid") {
-    const backend::HybridSlamOptions options = config.HybridOptions();
-    controls.on_scan = nullptr;  // hybrid.scan_ms has them
-    if (Status s = backend::RunHybridSlam(log, options, &hybrid, controls); !s.ok())
-      return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
-    trajectory = hybrid.trajectory;
-    method_ms = hybrid.scan_ms;
-    track_stats = hybrid.track;
-  } else {
-    const bool use_odometry = motion == "odometry";
-    if (use_odometry && counts.odometry == 0)
-      return ExitCodeFor(Status::InvalidInput(
-          log_path + ": no odometry in log; use --motion laser to map from the laser alone"));
-    frontend::LaserOdometryOptions options = config.laser_odometry;
-    options.use_odometry = use_odometry;
-    if (Status s = frontend::RunLaserOdometry(log, options, &track_stats, controls, &trajectory);
-        !s.ok())
-      return reread_failure(s);
-  }
+  if (Status s = RunMapMethod(method, config, log, controls, &result); !s.ok())
+    return log_failure(s);
+  const Trajectory& trajectory = result.trajectory;
   progress.Finish();
   // No scan placed: an empty map and graph would pass for results.
   if (trajectory.empty() && interrupt.raised()) return NothingWritten("hslam map", interrupt, out);
   progress.Info("placed " + std::to_string(trajectory.size()) + " scans after " +
                 Num(std::round(wall.ElapsedSeconds() * 100) / 100) + " s");
   const bool partial = interrupt.raised();
-  if (Status s = mapping::CheckMapExtent(trajectory, grid_options); !s.ok())
-    return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
+  if (Status s = mapping::CheckMapExtent(trajectory, grid_options); !s.ok()) return log_failure(s);
   std::vector<double> insert_ms;
   // A filter stopped before its first scan has no map yet: the empty grid is written. An
   // interrupted run maps the scans it placed.
   mapping::OccupancyGrid grid;
-  if (filter != nullptr && filter->stats().scans > 0 && method == "frontend") {
-    grid = filter->BestMap().Clone();
+  if (method == "frontend" && result.filter->stats().scans > 0) {
+    grid = result.filter->BestMap().Clone();
   } else if (Status s =
                  mapping::BuildMapFromTrajectory(log, trajectory, grid_options, &grid, &insert_ms);
              !s.ok()) {
-    return reread_failure(s);
+    return log_failure(s);
   }
 
   RunReport report;
   report.log_path = log_path;
   report.method = method;
   report.motion = motion;
-  report.seed = static_cast<unsigned long long>(seed);
+  report.seed = static_cast<unsigned long long>(config.frontend.seed);
   report.config_path = parser.Get("--config");
   report.config_overrides = parser.GetAll("--set");
   report.scans_read = counts.front_scans;
@@ -262,53 +245,14 @@ int RunMapCommand(int argc, char** argv) {
   report.odometry_jumps = read.odometry_jumps;
   report.reordered_messages = read.reordered_messages;
   report.log_duration_s = stream->duration_s();
-  report.per_scan = Summarize(method == "odometry" ? insert_ms : method_ms);
-  if (method == "psm") {
-    report.method_counters = {{"matched", track_stats.matched},
-                              {"failed", track_stats.failed},
-                              {"gated", track_stats.gated},
-                              {"corridor_scans", track_stats.corridor_scans},
-                              {"reference_updates", track_stats.reference_updates},
-                              {"odometry_overruled", track_stats.odometry_overruled}};
-  }
-  if (hybrid.filter != nullptr) filter = std::move(hybrid.filter);
-  if (filter != nullptr) {
-    const frontend::FastSlamStats& stats = filter->stats();
-    report.particles = filter_options.particles.count;
-    report.resamplings = stats.resamplings;
-    report.method_counters = {{"updates", stats.updates},
-                              {"resamplings", stats.resamplings},
-                              {"weight_collapses", stats.collapses},
-                              {"low_weight_updates", stats.low_weight_updates},
-                              {"refinements", stats.refinements},
-                              {"refinements_converged", stats.refined}};
-    report.effective_sample_size = SummarizeValues(stats.effective_sample_sizes);
-    report.map_mode = frontend::MapModeName(filter_options.map_mode);
-    report.measurement = frontend::MeasurementModelName(filter_options.measurement);
-  }
-  if (hybrid.back_end != nullptr) {
-    FillBackEndReport(hybrid.back_end->stats(), &report);
-    report.method_counters.emplace_back("reanchors", hybrid.reanchors);
-    report.method_counters.emplace_back("reanchor_s", hybrid.reanchor_time_s);
-    report.method_counters.emplace_back("finish_s", hybrid.finish_time_s);
-    report.method_counters.emplace_back("scans_aligned", hybrid.alignment.aligned);
-    report.method_counters.emplace_back("scans_not_aligned", hybrid.alignment.rejected);
-    report.method_counters.emplace_back("alignment_s", hybrid.alignment.seconds);
-  }
-  if (method != "odometry" && track_stats.scans > 0 && track_stats.calibration_samples > 0) {
-    report.method_counters.emplace_back("calibration_samples", track_stats.calibration_samples);
-    report.method_counters.emplace_back("calibration_outliers", track_stats.calibration_outliers);
-    report.method_counters.emplace_back("odometry_scale", track_stats.odometry_scale);
-    report.method_counters.emplace_back("odometry_turn_gain", track_stats.odometry_turn_gain);
-    report.method_counters.emplace_back("odometry_turn_per_metre",
-                                        track_stats.odometry_turn_per_metre);
-  }
+  report.per_scan = Summarize(method == "odometry" ? insert_ms : result.scan_ms);
+  FillMethodReport(method, config, result, &report);
   report.wall_time_s = wall.ElapsedSeconds();
   const std::string& staging = transaction->staging_dir();
   if (Status s = WriteRunOutputs(staging, trajectory, grid, report); !s.ok())
     return ExitCodeFor(transaction->AsWrittenToDir(s));
-  if (hybrid.back_end != nullptr)
-    if (Status s = WriteBackEndOutputs(staging, *hybrid.back_end); !s.ok())
+  if (result.back_end != nullptr)
+    if (Status s = WriteBackEndOutputs(staging, *result.back_end); !s.ok())
       return ExitCodeFor(transaction->AsWrittenToDir(s));
   if (Status s = transaction->Commit(); !s.ok()) return ExitCodeFor(s);
   if (partial) {
@@ -317,21 +261,7 @@ int RunMapCommand(int argc, char** argv) {
                  report.scans_processed, report.scans_read, out.c_str());
     return interrupt.exit_code();
   }
-  if (!quiet) {
-    std::printf("%s: %d scans, %.1f s of data, mapped with %s in %.2f s (%.3f ms/scan)\n",
-                log_path.c_str(), report.scans_processed, report.log_duration_s, method.c_str(),
-                wall.ElapsedSeconds(), report.per_scan.mean_ms);
-    if (!report.method_counters.empty()) {
-      std::string counters = method + ":";
-      for (const auto& [name, value] : report.method_counters)
-        counters += " " + name + " " + Num(value) + ",";
-      counters.pop_back();
-      std::printf("%s\n", counters.c_str());
-    }
-    std::printf(
-        "wrote %s/{trajectory.tum, map.pgm, map.yaml, map.png, report.json, report.html%s}\n",
-        out.c_str(), hybrid.back_end != nullptr ? ", graph.g2o, keyframes.tum" : "");
-  }
+  if (!quiet) PrintSummary(report, wall.ElapsedSeconds(), out, result.back_end != nullptr);
   return 0;
 }
 
