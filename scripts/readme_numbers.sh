@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The README's result blocks, computed by the build so that they cannot go stale: the
-# demo's printout, the benchmark logs' accuracy table and the across-CPUs table. Runs the
-# demo and `hslam map` on the three benchmark logs (default settings, seed 1) twice: as
-# this CPU runs them, and on glibc's baseline libm (GLIBC_TUNABLES, no FMA variants); then
-# writes each block between "<!-- readme_numbers NAME -->" and "<!-- /readme_numbers -->".
+# demo's printout, the benchmark logs' accuracy table, the building suite's hybrid table and
+# the across-CPUs table. Runs the demo and `hslam map` on the three benchmark logs (default
+# settings, seed 1) twice: as this CPU runs them, and on glibc's baseline libm
+# (GLIBC_TUNABLES, no FMA variants); the suite (bench/building_suite_benchmark.sh, hybrid)
+# once, as this CPU runs it. Then writes each block between "<!-- readme_numbers NAME -->"
+# and "<!-- /readme_numbers -->".
 #   scripts/readme_numbers.sh           rewrite the blocks of README.md
 #   scripts/readme_numbers.sh --check   exit 1 with a diff when a block is stale (a test)
 # HSLAM_BINARY (default build/bin/hslam), HSLAM_DATA_DIR (default ../shared/data). CI runs
@@ -25,9 +27,9 @@ fma=0
 if grep -qw fma /proc/cpuinfo && grep -qw avx2 /proc/cpuinfo; then fma=1; fi
 logs=(intel aces fr079)
 # Without the shared data: skipped (77, as ctest's SKIP_RETURN_CODE), a failure under CI.
-for log in "${logs[@]}"; do
-  if [[ ! -f $radish/$log.clf.bz2 ]]; then
-    echo "readme_numbers: missing $radish/$log.clf.bz2" >&2
+for file in "${logs[@]/%/.clf.bz2}" ../buildings/orebro-harsh.clf.bz2; do
+  if [[ ! -f $radish/$file ]]; then
+    echo "readme_numbers: missing $radish/$file" >&2
     if [[ "${CI:-}" == true ]]; then exit 2; fi
     exit 77
   fi
@@ -48,7 +50,11 @@ run_all() {
 }
 run_all baseline "${baseline_env[@]}" &
 baseline_pid=$!
-if ((fma)); then run_all native env; fi
+if ((fma)); then
+  run_all native env
+  OUT=$work/suite JOBS=1 METHODS=hybrid HSLAM_BINARY=$hslam HSLAM_DATA_DIR=$data \
+    bench/building_suite_benchmark.sh >"$work/suite.txt"
+fi
 wait "$baseline_pid"
 
 # accuracy VARIANT LOG: "trans / rot" over all relations; local_accuracy: within 5 s.
@@ -78,6 +84,20 @@ if ((fma)); then
 | $log | **$all** | $(local_accuracy native "$log") | ${cartographer[$log]} | ≤ ${target[$log]} $met | $(json_number "$report" accepted) / $(json_number "$report" rejected) |"
   done
   fresh[benchmark-logs]=$rows
+  # The suite: ATE rmse and max, loops; mean (median) and worst.
+  suite_rows=$(cat "$work"/suite/*-hybrid.row | sort)
+  median=$(echo "$suite_rows" | awk '$3 != "FAILED" { print $3 }' | sort -g |
+    awk '{ v[NR] = $1 } END { if (NR) print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2 }')
+  fresh[building-suite]=$(echo "$suite_rows" | awk -v median="${median:-0}" '
+    BEGIN { print "| run | ATE rmse m | ATE max m | loops a/r |"; print "|---|---|---|---|" }
+    $3 == "FAILED" { printf "| %s | FAILED | | |\n", $1; next }
+    { printf "| %s | %.3f | %.3f | %s/%s |\n", $1, $3, $4, $5, $6
+      n++; sum += $3; sum_max += $4
+      if ($3 > worst) worst = $3
+      if ($4 > worst_max) worst_max = $4 }
+    END {
+      printf "| **mean (median)** | **%.3f (%.3f)** | %.3f | |\n", sum / n, median, sum_max / n
+      printf "| **worst** | **%.3f** | %.3f | |\n", worst, worst_max }')
 fi
 
 # The across-CPUs table: with FMA (this CPU's run, or the README's cell on a CPU without
@@ -100,7 +120,7 @@ done
 fresh[across-cpus]=$rows
 
 status=0
-for name in demo benchmark-logs across-cpus; do
+for name in demo benchmark-logs building-suite across-cpus; do
   if [[ -z "${fresh[$name]+set}" ]]; then
     echo "readme_numbers: $name not computed here (this CPU lacks FMA or AVX2)"
     continue

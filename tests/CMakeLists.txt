@@ -29,13 +29,15 @@ add_subdirectory(evaluation)
 add_subdirectory(apps)
 add_subdirectory(e2e)
 
-# The README's result blocks (demo, benchmark logs, across CPUs) against this build:
-# scripts/readme_numbers.sh --check, about a minute. Not under the sanitizers (the numbers
-# are the Release build's); skipped (77) without the shared data, except under CI.
+# The README's result blocks (demo, benchmark logs, building suite, across CPUs) against
+# this build: scripts/readme_numbers.sh --check, about 3 minutes, so started first (COST).
+# Not under the sanitizers (the numbers are the Release build's); skipped (77) without the
+# shared data, except under CI.
 if(NOT HSLAM_SANITIZE)
   add_test(NAME ReadmeNumbers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/readme_numbers.sh --check)
   set_tests_properties(ReadmeNumbers PROPERTIES
     ENVIRONMENT "HSLAM_BINARY=$<TARGET_FILE:hslam>"
     SKIP_RETURN_CODE 77
-    TIMEOUT 900)
+    COST 10000
+    TIMEOUT 1200)
 endif()
