@@ -77,8 +77,10 @@ Status NoFrontLaser(const std::string& path) {
 }  // namespace
 
 Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         std::unique_ptr<CarmenLogStream>* log) {
-  if (Status s = CarmenLogStream::Open(path, options, log); !s.ok()) return s;
+                         std::unique_ptr<RecordedLog>* log) {
+  std::unique_ptr<CarmenLogStream> stream;
+  if (Status s = CarmenLogStream::Open(path, options, &stream); !s.ok()) return s;
+  *log = std::move(stream);
   WarnOfReading(path, (*log)->summary(), quiet);
   return (*log)->counts().front_scans == 0 ? NoFrontLaser(path) : Status::Ok();
 }

@@ -30,7 +30,7 @@ int RunRefineCommand(int argc, char** argv);
 // the file again; the log is never held whole): warns (unless quiet) about skipped lines,
 // odometry jumps and reordered time stamps; fails when it has no front-laser scan.
 Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         std::unique_ptr<CarmenLogStream>* log);
+                         std::unique_ptr<RecordedLog>* log);
 
 // A command stopped by a signal before it had anything to write: says so on stderr
 // ("PREFIX: interrupted before any scan was placed; nothing written to DIR", DIR as it

@@ -247,7 +247,7 @@ int RunLocalizeCommand(int argc, char** argv) {
 
   const CarmenReaderOptions& reader_options = config.reader;
   // The log is streamed, as in hslam map: memory holds the map and the particles.
-  std::unique_ptr<CarmenLogStream> stream;
+  std::unique_ptr<RecordedLog> stream;
   const std::string log_path = parser.Positional(0);
   const bool quiet = parser.Has("--quiet");
   if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())

@@ -187,7 +187,7 @@ int RunMapCommand(int argc, char** argv) {
   const CarmenReaderOptions& reader_options = config.reader;
   // The log is streamed: each pass below (the run, the alignment, the map) reads it again,
   // and memory holds the map and the keyframes, not the scans.
-  std::unique_ptr<CarmenLogStream> stream;
+  std::unique_ptr<RecordedLog> stream;
   const bool quiet = parser.Has("--quiet");
   if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);

@@ -178,7 +178,7 @@ int RunRefineCommand(int argc, char** argv) {
   const std::string log_path = parser.Get("--log");
   // The log is streamed: one replay for the scans' times, one for the keyframes' scans,
   // one for the map.
-  std::unique_ptr<CarmenLogStream> stream;
+  std::unique_ptr<RecordedLog> stream;
   if (Status s = OpenLogForMapping(log_path, config.reader, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
   const auto reread_failure = [&log_path](const Status& s) {

@@ -47,7 +47,7 @@ Status ScanCarmenLog(const std::string& path, const CarmenReaderOptions& options
 // holding only the messages in flight (MessageReorderer), so memory does not grow with
 // the log. Open() reads the file once for what the order needs: the PARAM lines and the
 // legacy lasers' ranges, the counts, and how far messages stray from time order.
-class CarmenLogStream final : public LogSource {
+class CarmenLogStream final : public RecordedLog {
  public:
   // Errors as ReadCarmenLog's; a log without a front-laser scan opens.
   static Status Open(const std::string& path, const CarmenReaderOptions& options,
@@ -58,9 +58,9 @@ class CarmenLogStream final : public LogSource {
 
   // All that ReadCarmenLog gives but the messages and the event stream: counts, params,
   // skipped lines and jumps with their warnings, reordered messages.
-  const SensorLog& summary() const { return summary_; }
+  const SensorLog& summary() const override { return summary_; }
   // From the first message to the last (SensorLog::Duration of the loaded log).
-  double duration_s() const { return duration_s_; }
+  double duration_s() const override { return duration_s_; }
   // The largest lateness of a message in the file (seconds; 0 when in time order).
   double reorder_window_s() const { return window_s_; }
 

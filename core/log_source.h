@@ -2,6 +2,7 @@
 #define HSLAM_CORE_LOG_SOURCE_H_
 
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "core/sensor_data.h"
@@ -38,6 +39,16 @@ class LogSource {
   virtual Status Replay(const LogVisitor& visit) const = 0;
 };
 
+// A log file opened for replay: its messages, and what reading it found.
+class RecordedLog : public LogSource {
+ public:
+  // What a whole read gives besides the messages (a stream keeps none of those): counts,
+  // params, skipped lines and odometry jumps with their warnings, reordered messages.
+  virtual const SensorLog& summary() const = 0;
+  // From the first message to the last (seconds).
+  virtual double duration_s() const = 0;
+};
+
 // A SensorLog in memory; it must outlive the source.
 class LoadedLogSource final : public LogSource {
  public:
@@ -48,6 +59,20 @@ class LoadedLogSource final : public LogSource {
  private:
   const SensorLog& log_;
   Counts counts_;
+};
+
+// A log read whole and held (for formats without a stream reader yet).
+class HeldLog final : public RecordedLog {
+ public:
+  explicit HeldLog(SensorLog log) : log_(std::move(log)), source_(log_) {}
+  const Counts& counts() const override { return source_.counts(); }
+  Status Replay(const LogVisitor& visit) const override { return source_.Replay(visit); }
+  const SensorLog& summary() const override { return log_; }
+  double duration_s() const override { return log_.Duration(); }
+
+ private:
+  const SensorLog log_;
+  const LoadedLogSource source_;
 };
 
 // Scans alone, in the given order (which must be time order); they must outlive the source.
