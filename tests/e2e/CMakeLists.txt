@@ -4,9 +4,7 @@ hslam_add_test_suite(e2e_tests
   map_report_test.cpp
   simulate_command_test.cpp
   evaluate_command_test.cpp
-  psm_accuracy_test.cpp
-  frontend_accuracy_test.cpp
-  hybrid_accuracy_test.cpp
+  radish_accuracy_test.cpp
   building_suite_accuracy_test.cpp
   random_world_accuracy_test.cpp
   localization_accuracy_test.cpp
