@@ -202,13 +202,23 @@ Pose2 FastSlam::PredictedMotion(const FastSlamInput& input) const {
 }
 
 void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int scan_index) {
-  const int n = particles_.size();
-  const double dt = scan.time_s - update_time_s_;
-  const Pose2 motion = PredictedMotion(input);
-  const OdometryMotionModel& proposal = low_weight_sum_ ? recovery_proposal_ : proposal_;
+  UpdateContext context;
+  context.dt = scan.time_s - update_time_s_;
+  context.motion = PredictedMotion(input);
+  context.proposal = low_weight_sum_ ? &recovery_proposal_ : &proposal_;
+  context.weighted_map = options_.map_mode == MapMode::kWeighted;
   matcher_.SelectPoints(scan, &points_);
-  const bool weighted_map = options_.map_mode == MapMode::kWeighted;
+  context.prior_information = PriorInformation(context.motion);
+  const Eigen::Vector2d mean_position = Predict(context.motion);
+  SetMatchWindow(mean_position, &context);
+  ScoreParticles(context);
+  Weigh(scan.time_s, scan_index);
+  InsertScan(scan, context.weighted_map);
+  Resample(context.weighted_map);
+  EndUpdate(input, scan.time_s, context.dt);
+}
 
+Eigen::Matrix3d FastSlam::PriorInformation(const Pose2& motion) const {
   // The prediction's uncertainty, the prior of each refinement; widened in recovery.
   const double distance = motion.Norm();
   // IMU dead reckoning is a far weaker prediction than PSM or wheel odometry.
@@ -220,105 +230,119 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
   const double sigma_yaw = recovery * (options_.prior_sigma_rad +
                                        options_.prior_sigma_rad_per_rad * std::abs(motion.yaw) +
                                        options_.prior_sigma_rad_per_metre * distance);
-  const Eigen::Matrix3d prior_information =
-      Eigen::Vector3d(1.0 / (sigma_xy * sigma_xy), 1.0 / (sigma_xy * sigma_xy),
-                      1.0 / (sigma_yaw * sigma_yaw))
-          .asDiagonal();
+  return Eigen::Vector3d(1.0 / (sigma_xy * sigma_xy), 1.0 / (sigma_xy * sigma_xy),
+                         1.0 / (sigma_yaw * sigma_yaw))
+      .asDiagonal();
+}
 
+Eigen::Vector2d FastSlam::Predict(const Pose2& motion) {
   // Prediction: every particle moves by the fused motion (Eq. 1).
+  const int n = particles_.size();
   Eigen::Vector2d mean_position = Eigen::Vector2d::Zero();
   for (int i = 0; i < n; ++i) {
     predicted_[i] = particles_.particle(i).pose * motion;
     mean_position += predicted_[i].translation();
   }
-  mean_position /= n;
+  return mean_position / n;
+}
 
-  // Correction: each particle's pose is drawn from its prediction combined with the map
-  // (refinement), then weighted by Eq. 2 (or the likelihood field).
+void FastSlam::SetMatchWindow(const Eigen::Vector2d& mean_position, UpdateContext* context) {
   // The window covers the scan's end points at the mean prediction, plus the distance
   // field's reach and the particles' spread.
-  Eigen::Vector2d box_min = mean_position, box_max = mean_position;
-  {
-    const Pose2 mean_pose(mean_position.x(), mean_position.y(), predicted_[0].yaw);
-    for (const Eigen::Vector2d& p : points_.points_robot) {
-      const Eigen::Vector2d q = mean_pose * p;
-      box_min = box_min.cwiseMin(q);
-      box_max = box_max.cwiseMax(q);
-    }
-    const double margin = options_.distance_map.max_distance_m + 1.0;
-    box_min.array() -= margin;
-    box_max.array() += margin;
+  Eigen::Vector2d& box_min = context->box_min;
+  Eigen::Vector2d& box_max = context->box_max;
+  box_min = box_max = mean_position;
+  const Pose2 mean_pose(mean_position.x(), mean_position.y(), predicted_[0].yaw);
+  for (const Eigen::Vector2d& p : points_.points_robot) {
+    const Eigen::Vector2d q = mean_pose * p;
+    box_min = box_min.cwiseMin(q);
+    box_max = box_max.cwiseMax(q);
   }
-  if (weighted_map) distance_map_.Build(grids_[0], box_min, box_max);
+  const double margin = options_.distance_map.max_distance_m + 1.0;
+  box_min.array() -= margin;
+  box_max.array() += margin;
+  if (context->weighted_map) distance_map_.Build(grids_[0], box_min, box_max);
+}
+
+void FastSlam::ScoreParticles(const UpdateContext& context) {
   // Each particle is independent given the shared map (weighted mode): the loop runs on
   // options_.threads threads. Every draw comes from the particle's own stream and every
   // sum is taken afterwards in index order, so any thread count gives the same result.
   // Per-particle maps share one distance-map buffer: that mode runs on one thread.
-  const int threads = weighted_map ? std::max(1, std::min(options_.threads, n)) : 1;
-  const auto update_particle = [&](int i) {
-    const Pose2& pose = particles_.particle(i).pose;
-    std::mt19937_64 rng = ParticleRng(i);
-    std::normal_distribution<double> unit_normal;
-    // The motion model's sample: the proposal without refinement, and the start of the
-    // refinement in recovery (the widened search).
-    Pose2 sample = predicted_[i];
-    if (!options_.refine || low_weight_sum_) {
-      if (options_.motion == MotionSource::kImuVelocity && dt > 0.0) {
-        // The paper's VM: (v, w) over the interval from the IMU track.
-        const double v = std::copysign(motion.Norm(), motion.x) / dt;
-        sample = velocity_model_.Sample(pose, v, motion.yaw / dt, dt, rng);
-      } else {
-        sample = proposal.SampleRelative(pose, motion, rng);
-      }
-    }
-    refined_[i] = sample;
-    outcomes_[i] = ParticleOutcome{};
-    if (!weighted_map) distance_map_.Build(grids_[i], box_min, box_max);
-    if (distance_map_.obstacle_count() == 0 || points_.size() < 10) return;
-    if (options_.refine) {
-      const ScanToMapResult refined =
-          matcher_.Refine(points_, distance_map_, sample, predicted_[i], prior_information);
-      outcomes_[i].refined = true;
-      outcomes_[i].converged = refined.converged;
-      refined_[i] = refined.pose;
-      // Draw from N(optimum, H⁻¹): the spread the map and the motion leave.
-      const Eigen::LLT<Eigen::Matrix3d> covariance(refined.information.inverse());
-      if (options_.sample_scale > 0.0 && covariance.info() == Eigen::Success) {
-        const Eigen::Matrix3d L = covariance.matrixL();
-        const Eigen::Vector3d noise =
-            options_.sample_scale * L *
-            Eigen::Vector3d(unit_normal(rng), unit_normal(rng), unit_normal(rng));
-        if (noise.allFinite())
-          refined_[i] = Pose2(refined_[i].x + noise.x(), refined_[i].y + noise.y(),
-                              refined_[i].yaw + noise.z());
-      }
-    }
-    const ScanFit fit = matcher_.Evaluate(points_, distance_map_, refined_[i], options_.likelihood);
-    const double e_position = (refined_[i].translation() - predicted_[i].translation()).norm();
-    const double e_rotation = AngleDistance(refined_[i].yaw, predicted_[i].yaw);
-    const double prior = options_.energy_k_t * e_position + options_.energy_k_r * e_rotation;
-    const double energy = fit.polar_error_m + prior;  // Eq. 2's E
-    outcomes_[i].scored = true;
-    outcomes_[i].linear_weight = std::exp(-options_.energy_c * energy);
-    outcomes_[i].delta_log_weight =
-        options_.measurement == MeasurementModel::kEnergy
-            ? -options_.energy_c * energy
-            : options_.likelihood_scale * fit.log_likelihood - options_.energy_c * prior;
-  };
+  const int n = particles_.size();
+  const int threads = context.weighted_map ? std::max(1, std::min(options_.threads, n)) : 1;
   if (threads > 1) {
     // Contiguous blocks, the first on this thread. Plain threads, started per update
     // (tens of microseconds against a millisecond of work), never spin while they wait.
     std::vector<std::thread> workers;
     workers.reserve(threads - 1);
     const auto block = [&](int t) {
-      for (int i = t * n / threads; i < (t + 1) * n / threads; ++i) update_particle(i);
+      for (int i = t * n / threads; i < (t + 1) * n / threads; ++i) ScoreParticle(i, context);
     };
     for (int t = 1; t < threads; ++t) workers.emplace_back(block, t);
     block(0);
     for (std::thread& worker : workers) worker.join();
   } else {
-    for (int i = 0; i < n; ++i) update_particle(i);
+    for (int i = 0; i < n; ++i) ScoreParticle(i, context);
   }
+}
+
+void FastSlam::ScoreParticle(int i, const UpdateContext& context) {
+  // Correction: the particle's pose is drawn from its prediction combined with the map
+  // (refinement), then weighted by Eq. 2 (or the likelihood field).
+  const Pose2& pose = particles_.particle(i).pose;
+  const Pose2& motion = context.motion;
+  std::mt19937_64 rng = ParticleRng(i);
+  std::normal_distribution<double> unit_normal;
+  // The motion model's sample: the proposal without refinement, and the start of the
+  // refinement in recovery (the widened search).
+  Pose2 sample = predicted_[i];
+  if (!options_.refine || low_weight_sum_) {
+    if (options_.motion == MotionSource::kImuVelocity && context.dt > 0.0) {
+      // The paper's VM: (v, w) over the interval from the IMU track.
+      const double v = std::copysign(motion.Norm(), motion.x) / context.dt;
+      sample = velocity_model_.Sample(pose, v, motion.yaw / context.dt, context.dt, rng);
+    } else {
+      sample = context.proposal->SampleRelative(pose, motion, rng);
+    }
+  }
+  refined_[i] = sample;
+  outcomes_[i] = ParticleOutcome{};
+  if (!context.weighted_map) distance_map_.Build(grids_[i], context.box_min, context.box_max);
+  if (distance_map_.obstacle_count() == 0 || points_.size() < 10) return;
+  if (options_.refine) {
+    const ScanToMapResult refined =
+        matcher_.Refine(points_, distance_map_, sample, predicted_[i], context.prior_information);
+    outcomes_[i].refined = true;
+    outcomes_[i].converged = refined.converged;
+    refined_[i] = refined.pose;
+    // Draw from N(optimum, H⁻¹): the spread the map and the motion leave.
+    const Eigen::LLT<Eigen::Matrix3d> covariance(refined.information.inverse());
+    if (options_.sample_scale > 0.0 && covariance.info() == Eigen::Success) {
+      const Eigen::Matrix3d L = covariance.matrixL();
+      const Eigen::Vector3d noise =
+          options_.sample_scale * L *
+          Eigen::Vector3d(unit_normal(rng), unit_normal(rng), unit_normal(rng));
+      if (noise.allFinite())
+        refined_[i] = Pose2(refined_[i].x + noise.x(), refined_[i].y + noise.y(),
+                            refined_[i].yaw + noise.z());
+    }
+  }
+  const ScanFit fit = matcher_.Evaluate(points_, distance_map_, refined_[i], options_.likelihood);
+  const double e_position = (refined_[i].translation() - predicted_[i].translation()).norm();
+  const double e_rotation = AngleDistance(refined_[i].yaw, predicted_[i].yaw);
+  const double prior = options_.energy_k_t * e_position + options_.energy_k_r * e_rotation;
+  const double energy = fit.polar_error_m + prior;  // Eq. 2's E
+  outcomes_[i].scored = true;
+  outcomes_[i].linear_weight = std::exp(-options_.energy_c * energy);
+  outcomes_[i].delta_log_weight =
+      options_.measurement == MeasurementModel::kEnergy
+          ? -options_.energy_c * energy
+          : options_.likelihood_scale * fit.log_likelihood - options_.energy_c * prior;
+}
+
+void FastSlam::Weigh(double time_s, int scan_index) {
+  const int n = particles_.size();
   double weight_sum = 0.0;  // Σ exp(-c E): the paper's "particle weight sum"
   bool scored = false;
   for (int i = 0; i < n; ++i) {
@@ -335,32 +359,39 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
   low_weight_sum_ = scored && IsLowWeightSum(weight_sum / n, options_.fusion);
   stats_.low_weight_updates += low_weight_sum_;
 
-  for (int i = 0; i < n; ++i)
-    particles_.AppendToTrajectory(i, refined_[i], scan.time_s, scan_index);
+  for (int i = 0; i < n; ++i) particles_.AppendToTrajectory(i, refined_[i], time_s, scan_index);
   const NormalizeResult normalized = particles_.Normalize();
   stats_.collapses += normalized.collapsed;
   stats_.effective_sample_sizes.push_back(particles_.EffectiveSampleSize());
+}
 
+void FastSlam::InsertScan(const LaserScan& scan, bool weighted_map) {
   // Map update: Eq. 2's weighted grid, or each particle's own grid.
   // A scan without usable returns is not inserted: its no-returns would clear the walls
   // the filter has to find again after it.
-  if (points_.size() < 10) {
-  } else if (weighted_map) {
+  if (points_.size() < 10) return;
+  if (weighted_map) {
     InsertWeighted(scan);
   } else {
-    for (int i = 0; i < n; ++i) grids_[i].InsertScan(scan, refined_[i], options_.map_gain);
+    for (int i = 0; i < particles_.size(); ++i)
+      grids_[i].InsertScan(scan, refined_[i], options_.map_gain);
   }
-  if (particles_.ResampleIfNeeded(resample_rng_)) {
-    ++stats_.resamplings;
-    if (!weighted_map) {
-      // Children share their parent's tiles copy-on-write.
-      scratch_grids_.clear();
-      for (int m = 0; m < n; ++m) scratch_grids_.push_back(grids_[particles_.parents()[m]].Clone());
-      grids_.swap(scratch_grids_);
-      scratch_grids_.clear();
-    }
-  }
+}
 
+void FastSlam::Resample(bool weighted_map) {
+  if (!particles_.ResampleIfNeeded(resample_rng_)) return;
+  ++stats_.resamplings;
+  if (!weighted_map) {
+    // Children share their parent's tiles copy-on-write.
+    scratch_grids_.clear();
+    for (int m = 0; m < particles_.size(); ++m)
+      scratch_grids_.push_back(grids_[particles_.parents()[m]].Clone());
+    grids_.swap(scratch_grids_);
+    scratch_grids_.clear();
+  }
+}
+
+void FastSlam::EndUpdate(const FastSlamInput& input, double time_s, double dt) {
   const Pose2 best = BestPose();
   const Pose2 last_best =
       particles_.particle(particles_.BestIndex()).trajectory->parent() != nullptr
@@ -373,7 +404,7 @@ void FastSlam::Update(const LaserScan& scan, const FastSlamInput& input, int sca
   reanchor_since_update_ = Pose2();
   update_track_ = input.track;
   update_odometry_ = input.odometry;
-  update_time_s_ = scan.time_s;
+  update_time_s_ = time_s;
   ++stats_.updates;
 }
 

@@ -170,7 +170,27 @@ class FastSlam {
 
  private:
   void Start(const LaserScan& scan, const FastSlamInput& input);
+  // One update, in its phases: the refinement prior, the prediction (Eq. 1), the match
+  // window, each particle refined and scored (Eq. 2), the weights, the map, resampling.
   void Update(const LaserScan& scan, const FastSlamInput& input, int scan_index);
+  struct UpdateContext {
+    Pose2 motion;  // the fused prediction
+    double dt = 0.0;
+    const OdometryMotionModel* proposal = nullptr;
+    Eigen::Matrix3d prior_information;
+    Eigen::Vector2d box_min, box_max;  // the distance map's window
+    bool weighted_map = true;
+  };
+  Eigen::Matrix3d PriorInformation(const Pose2& motion) const;
+  // Moves every particle by `motion` into predicted_; their mean position.
+  Eigen::Vector2d Predict(const Pose2& motion);
+  void SetMatchWindow(const Eigen::Vector2d& mean_position, UpdateContext* context);
+  void ScoreParticles(const UpdateContext& context);
+  void ScoreParticle(int i, const UpdateContext& context);
+  void Weigh(double time_s, int scan_index);
+  void InsertScan(const LaserScan& scan, bool weighted_map);
+  void Resample(bool weighted_map);
+  void EndUpdate(const FastSlamInput& input, double time_s, double dt);
   // The motion from the last update to this scan that the prediction uses (robot frame).
   Pose2 PredictedMotion(const FastSlamInput& input) const;
   void InsertWeighted(const LaserScan& scan);
