@@ -80,106 +80,18 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   const std::optional<Pose2> raw = options_.use_odometry ? odometry : std::nullopt;
   const std::optional<Pose2> odom =
       raw ? std::optional<Pose2>(calibration_.Correct(*raw)) : std::nullopt;
-  if (!has_reference_) {
-    matcher_.Prepare(scan, &reference_);
-    has_reference_ = true;
-    reference_pose_ = odom.value_or(Pose2());
-    reference_odometry_ = last_odometry_ = odom;
-    reference_raw_odometry_ = raw;
-    last_pose_ = previous_pose_ = reference_pose_;
-    last_time_s_ = previous_time_s_ = scan.time_s;
-    poses_seen_ = 1;
-    ++stats_.matched;
-    return reference_pose_;
-  }
-
-  // The guess: odometry's motion since the reference, else constant velocity.
-  const std::optional<Pose2> extrapolated = ConstantVelocityPose(scan.time_s);
-  Pose2 predicted;
-  bool from_odometry = false;
-  if (odom && reference_odometry_) {
-    predicted = reference_pose_ * Between(*reference_odometry_, *odom);
-    from_odometry = true;
-  } else {
-    predicted = extrapolated.value_or(last_pose_);
-  }
-  Pose2 guess = Between(reference_pose_, predicted);
-
+  if (!has_reference_) return Start(scan, odom, raw);
+  Guess guess = MakeGuess(scan.time_s, odom);
   matcher_.Prepare(scan, &current_);
-  last_match_ = matcher_.Match(reference_, current_, guess);
-  // Wheel odometry jumps (slip, a bumped caster, logging glitches: fr079 has metre-sized
-  // ones): when it disagrees with the constant-velocity extrapolation, match from that too
-  // and keep the better fit; the scan is then placed without odometry.
-  // Only over short gaps: after a logging gap the extrapolation means nothing (aces has a
-  // 3 s gap in the middle of a turn).
-  if (from_odometry && extrapolated &&
-      scan.time_s - last_time_s_ <= options_.odometry_glitch_max_gap_s) {
-    const Pose2 disagreement = Between(predicted, *extrapolated);
-    // Wheel odometry's heading rarely jumps; a large heading disagreement more likely
-    // means the extrapolation is wrong (a turn starting), so it never overrules.
-    if (disagreement.Norm() > options_.odometry_glitch_m &&
-        std::abs(disagreement.yaw) <= options_.odometry_glitch_rad) {
-      const Pose2 alternative_guess = Between(reference_pose_, *extrapolated);
-      const PsmResult alternative = matcher_.Match(reference_, current_, alternative_guess);
-      // A converged odometry-seeded match is overruled only by a clearly better fit: in a
-      // symmetric room a wrong match can fit about as well as the right one. (Treating an
-      // unconverged one the same loses most of fr079's odometry jumps: its frontend
-      // relation error grows from 0.036 to 0.70 m.)
-      if (alternative.ok() &&
-          (!last_match_.ok() ||
-           alternative.error_m < options_.odometry_overrule_ratio * last_match_.error_m)) {
-        last_match_ = alternative;
-        predicted = *extrapolated;
-        guess = alternative_guess;
-        from_odometry = false;
-        ++stats_.odometry_overruled;
-      }
-    }
-  }
-  Pose2 pose;
-  bool replace_reference = false;
+  Match(scan.time_s, &guess);
   const bool usable = last_match_.ok() || last_match_.status == PsmStatus::kNotConverged;
-  bool gated = false;
   // Gates the match, and where the match is blind (a corridor's long axis) decides.
-  const Eigen::Matrix3d guess_information = GuessInformation(guess, from_odometry);
-  if (usable) {
-    // A match far outside the guess's uncertainty is an alias (periodic doors, pilasters),
-    // not a measurement: gate it by its Mahalanobis distance from the guess.
-    const Eigen::Vector3d innovation(last_match_.T_ref_cur.x - guess.x,
-                                     last_match_.T_ref_cur.y - guess.y,
-                                     WrapAngle(last_match_.T_ref_cur.yaw - guess.yaw));
-    const double distance2 = innovation.dot(guess_information * innovation);
-    gated = distance2 > options_.gate_chi2;
-    // An unconverged match is no minimum, so its information (which the gate and the
-    // fusion trust) is not its uncertainty: far from the guess it has to fit the scan
-    // clearly better than the guess does.
-    if (!gated && last_match_.status == PsmStatus::kNotConverged &&
-        distance2 > options_.unconverged_gate_chi2) {
-      const double match_fit = matcher_.FitError(reference_, current_, last_match_.T_ref_cur);
-      const double guess_fit = matcher_.FitError(reference_, current_, guess);
-      gated = !(match_fit < options_.unconverged_fit_ratio * guess_fit);
-    }
-  }
+  const Eigen::Matrix3d guess_information = GuessInformation(guess.relative, guess.from_odometry);
+  const bool gated = usable && Gated(guess, guess_information);
+  Pose2 pose;
+  bool replace_reference = true;
   if (usable && !gated) {
-    Eigen::Matrix3d match_information = last_match_.information;
-    if (from_odometry && options_.odometry_along_corridors && last_match_.corridor) {
-      // Project the corridor's axis out of the match's information.
-      const Eigen::Vector2d along(std::cos(last_match_.corridor_direction_rad),
-                                  std::sin(last_match_.corridor_direction_rad));
-      Eigen::Matrix3d projection = Eigen::Matrix3d::Identity();
-      projection.topLeftCorner<2, 2>() -= along * along.transpose();
-      match_information = projection * match_information * projection;
-    }
-    const Pose2 motion =
-        FuseMotions(last_match_.T_ref_cur, match_information, guess, guess_information);
-    pose = reference_pose_ * motion;
-    const double overlap =
-        current_.valid_count > 0 ? double(last_match_.associated) / current_.valid_count : 0.0;
-    replace_reference = motion.Norm() > options_.reference_distance_m ||
-                        std::abs(motion.yaw) > options_.reference_angle_rad ||
-                        overlap < options_.reference_min_overlap;
-    ++stats_.matched;
-    if (last_match_.corridor) ++stats_.corridor_scans;
+    pose = Accept(guess, guess_information, &replace_reference);
   } else {
     ++stats_.failed;
     if (gated) ++stats_.gated;
@@ -187,27 +99,16 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
     // since the last scan. The odometry motion since the reference (the guess) would put
     // back the odometry error that the matches since the reference took out (fr079 at
     // 1243.5 s: 0.16 rad of heading).
-    pose =
-        from_odometry && last_odometry_ ? last_pose_ * Between(*last_odometry_, *odom) : predicted;
-    replace_reference = true;
+    pose = guess.from_odometry && last_odometry_ ? last_pose_ * Between(*last_odometry_, *odom)
+                                                 : guess.predicted;
   }
   if (replace_reference) {
     // A converged match seeded by the odometry measures the odometry's bias over the
     // reference interval (its long axis not in a corridor).
-    if (usable && !gated && last_match_.ok() && from_odometry && raw && reference_raw_odometry_) {
-      calibration_.Observe(Between(*reference_raw_odometry_, *raw), last_match_.T_ref_cur,
-                           !last_match_.corridor);
-      stats_.calibration_samples = calibration_.samples();
-      stats_.calibration_outliers = calibration_.outliers();
-      stats_.odometry_scale = calibration_.scale();
-      stats_.odometry_turn_gain = calibration_.turn_gain();
-      stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
-    }
-    std::swap(reference_, current_);
-    reference_pose_ = pose;
-    reference_odometry_ = odom;
-    reference_raw_odometry_ = raw;
-    ++stats_.reference_updates;
+    if (usable && !gated && last_match_.ok() && guess.from_odometry && raw &&
+        reference_raw_odometry_)
+      Calibrate(*raw);
+    ReplaceReference(pose, odom, raw);
   }
   last_odometry_ = odom;
   previous_pose_ = last_pose_;
@@ -216,6 +117,131 @@ Pose2 LaserOdometry::Process(const LaserScan& scan, const std::optional<Pose2>& 
   last_time_s_ = scan.time_s;
   ++poses_seen_;
   return pose;
+}
+
+Pose2 LaserOdometry::Start(const LaserScan& scan, const std::optional<Pose2>& odom,
+                           const std::optional<Pose2>& raw) {
+  matcher_.Prepare(scan, &reference_);
+  has_reference_ = true;
+  reference_pose_ = odom.value_or(Pose2());
+  reference_odometry_ = last_odometry_ = odom;
+  reference_raw_odometry_ = raw;
+  last_pose_ = previous_pose_ = reference_pose_;
+  last_time_s_ = previous_time_s_ = scan.time_s;
+  poses_seen_ = 1;
+  ++stats_.matched;
+  return reference_pose_;
+}
+
+LaserOdometry::Guess LaserOdometry::MakeGuess(double time_s,
+                                              const std::optional<Pose2>& odom) const {
+  // The guess: odometry's motion since the reference, else constant velocity.
+  Guess guess;
+  guess.extrapolated = ConstantVelocityPose(time_s);
+  if (odom && reference_odometry_) {
+    guess.predicted = reference_pose_ * Between(*reference_odometry_, *odom);
+    guess.from_odometry = true;
+  } else {
+    guess.predicted = guess.extrapolated.value_or(last_pose_);
+  }
+  guess.relative = Between(reference_pose_, guess.predicted);
+  return guess;
+}
+
+void LaserOdometry::Match(double time_s, Guess* guess) {
+  last_match_ = matcher_.Match(reference_, current_, guess->relative);
+  // Wheel odometry jumps (slip, a bumped caster, logging glitches: fr079 has metre-sized
+  // ones): when it disagrees with the constant-velocity extrapolation, match from that too
+  // and keep the better fit; the scan is then placed without odometry.
+  // Only over short gaps: after a logging gap the extrapolation means nothing (aces has a
+  // 3 s gap in the middle of a turn).
+  if (!guess->from_odometry || !guess->extrapolated ||
+      time_s - last_time_s_ > options_.odometry_glitch_max_gap_s)
+    return;
+  const Pose2 disagreement = Between(guess->predicted, *guess->extrapolated);
+  // Wheel odometry's heading rarely jumps; a large heading disagreement more likely
+  // means the extrapolation is wrong (a turn starting), so it never overrules.
+  if (disagreement.Norm() <= options_.odometry_glitch_m ||
+      std::abs(disagreement.yaw) > options_.odometry_glitch_rad)
+    return;
+  const Pose2 alternative_guess = Between(reference_pose_, *guess->extrapolated);
+  const PsmResult alternative = matcher_.Match(reference_, current_, alternative_guess);
+  // A converged odometry-seeded match is overruled only by a clearly better fit: in a
+  // symmetric room a wrong match can fit about as well as the right one. (Treating an
+  // unconverged one the same loses most of fr079's odometry jumps: its frontend
+  // relation error grows from 0.036 to 0.70 m.)
+  if (alternative.ok() &&
+      (!last_match_.ok() ||
+       alternative.error_m < options_.odometry_overrule_ratio * last_match_.error_m)) {
+    last_match_ = alternative;
+    guess->predicted = *guess->extrapolated;
+    guess->relative = alternative_guess;
+    guess->from_odometry = false;
+    ++stats_.odometry_overruled;
+  }
+}
+
+bool LaserOdometry::Gated(const Guess& guess, const Eigen::Matrix3d& guess_information) {
+  // A match far outside the guess's uncertainty is an alias (periodic doors, pilasters),
+  // not a measurement: gate it by its Mahalanobis distance from the guess.
+  const Pose2& relative = guess.relative;
+  const Eigen::Vector3d innovation(last_match_.T_ref_cur.x - relative.x,
+                                   last_match_.T_ref_cur.y - relative.y,
+                                   WrapAngle(last_match_.T_ref_cur.yaw - relative.yaw));
+  const double distance2 = innovation.dot(guess_information * innovation);
+  if (distance2 > options_.gate_chi2) return true;
+  // An unconverged match is no minimum, so its information (which the gate and the
+  // fusion trust) is not its uncertainty: far from the guess it has to fit the scan
+  // clearly better than the guess does.
+  if (last_match_.status == PsmStatus::kNotConverged &&
+      distance2 > options_.unconverged_gate_chi2) {
+    const double match_fit = matcher_.FitError(reference_, current_, last_match_.T_ref_cur);
+    const double guess_fit = matcher_.FitError(reference_, current_, relative);
+    return !(match_fit < options_.unconverged_fit_ratio * guess_fit);
+  }
+  return false;
+}
+
+Pose2 LaserOdometry::Accept(const Guess& guess, const Eigen::Matrix3d& guess_information,
+                            bool* replace_reference) {
+  Eigen::Matrix3d match_information = last_match_.information;
+  if (guess.from_odometry && options_.odometry_along_corridors && last_match_.corridor) {
+    // Project the corridor's axis out of the match's information.
+    const Eigen::Vector2d along(std::cos(last_match_.corridor_direction_rad),
+                                std::sin(last_match_.corridor_direction_rad));
+    Eigen::Matrix3d projection = Eigen::Matrix3d::Identity();
+    projection.topLeftCorner<2, 2>() -= along * along.transpose();
+    match_information = projection * match_information * projection;
+  }
+  const Pose2 motion =
+      FuseMotions(last_match_.T_ref_cur, match_information, guess.relative, guess_information);
+  const double overlap =
+      current_.valid_count > 0 ? double(last_match_.associated) / current_.valid_count : 0.0;
+  *replace_reference = motion.Norm() > options_.reference_distance_m ||
+                       std::abs(motion.yaw) > options_.reference_angle_rad ||
+                       overlap < options_.reference_min_overlap;
+  ++stats_.matched;
+  if (last_match_.corridor) ++stats_.corridor_scans;
+  return reference_pose_ * motion;
+}
+
+void LaserOdometry::Calibrate(const Pose2& raw) {
+  calibration_.Observe(Between(*reference_raw_odometry_, raw), last_match_.T_ref_cur,
+                       !last_match_.corridor);
+  stats_.calibration_samples = calibration_.samples();
+  stats_.calibration_outliers = calibration_.outliers();
+  stats_.odometry_scale = calibration_.scale();
+  stats_.odometry_turn_gain = calibration_.turn_gain();
+  stats_.odometry_turn_per_metre = calibration_.turn_per_metre();
+}
+
+void LaserOdometry::ReplaceReference(const Pose2& pose, const std::optional<Pose2>& odom,
+                                     const std::optional<Pose2>& raw) {
+  std::swap(reference_, current_);
+  reference_pose_ = pose;
+  reference_odometry_ = odom;
+  reference_raw_odometry_ = raw;
+  ++stats_.reference_updates;
 }
 
 Status RunLaserOdometry(const LogSource& log, const LaserOdometryOptions& options,

@@ -117,6 +117,28 @@ class LaserOdometry {
   const LaserOdometryStats& stats() const { return stats_; }
 
  private:
+  // A scan's prior: its pose predicted from the odometry (else constant velocity), the same
+  // relative to the reference, and the constant-velocity pose (nullopt before two poses).
+  struct Guess {
+    Pose2 predicted;
+    Pose2 relative;
+    bool from_odometry = false;
+    std::optional<Pose2> extrapolated;
+  };
+  // The phases of Process: the first scan; the guess; the match (from the guess, or from
+  // the extrapolation where the odometry jumped); the gate; the fused pose of an accepted
+  // match (*replace_reference: whether the scan becomes the reference); the odometry's
+  // calibration; the new reference.
+  Pose2 Start(const LaserScan& scan, const std::optional<Pose2>& odom,
+              const std::optional<Pose2>& raw);
+  Guess MakeGuess(double time_s, const std::optional<Pose2>& odom) const;
+  void Match(double time_s, Guess* guess);
+  bool Gated(const Guess& guess, const Eigen::Matrix3d& guess_information);
+  Pose2 Accept(const Guess& guess, const Eigen::Matrix3d& guess_information,
+               bool* replace_reference);
+  void Calibrate(const Pose2& raw);
+  void ReplaceReference(const Pose2& pose, const std::optional<Pose2>& odom,
+                        const std::optional<Pose2>& raw);
   Eigen::Matrix3d GuessInformation(const Pose2& guess, bool from_odometry) const;
   // The pose at time_s extrapolated from the last two at constant velocity (speeds
   // capped); nullopt before two poses.
