@@ -73,6 +73,16 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
                            const CorrelativeScanMatcherOptions& search) {
   std::string why;
   if (!search.IsValid(&why)) Die("CorrelationGrid::Build: invalid search options", why);
+  SetWindow(grid, box, search);
+  known_cells_ = FillFine(grid);
+  SmoothFine();
+  PadLevels(search.branch_and_bound_depth);
+  FillLevels();
+  return known_cells_;
+}
+
+void CorrelationGrid::SetWindow(const OccupancyGrid& grid, const CellBox& box,
+                                const CorrelativeScanMatcherOptions& search) {
   resolution_m_ = grid.resolution_m();
   search_cells_ = static_cast<int>(std::ceil(search.linear_window_m / resolution_m_ - 1e-9));
   const int levels = search.branch_and_bound_depth;
@@ -104,10 +114,12 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
   // certainly free cell, so a scan pushed into unexplored space gains nothing.
   outside_value_ = static_cast<std::uint8_t>(
       std::lround(kMaxValue / (1.0 + std::exp(-grid.options().min_log_odds))));
+}
 
+int CorrelationGrid::FillFine(const OccupancyGrid& grid) {
   // Fine probabilities (as 0..255 floats) of the window, row-major.
   // Locals: the byte stores below could alias members, which would keep the loops scalar.
-  const int width = width_, height = height_, stride = stride_, pad = pad_;
+  const int width = width_, height = height_;
   const std::uint8_t outside = outside_value_;
   const size_t cells = static_cast<size_t>(width) * height;
   scratch_.resize(2 * cells);
@@ -146,6 +158,13 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
     }
   }
 
+  return known;
+}
+
+void CorrelationGrid::SmoothFine() {
+  const int width = width_, height = height_;
+  const size_t cells = static_cast<size_t>(width) * height;
+  float* fine = scratch_.data();
   // Near misses: a weighted max over a (2R+1)² neighbourhood. The kernel exp(-|d|²/2σ²) is a
   // product of a kernel in x and one in y, and every term is non-negative, so the max
   // separates into a pass along rows and one along columns.
@@ -181,7 +200,11 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
       }
     }
   }
+}
 
+void CorrelationGrid::PadLevels(int levels) {
+  const int width = width_, height = height_, stride = stride_, pad = pad_;
+  const std::uint8_t outside = outside_value_;
   // Levels beyond this build's depth keep their buffers for a deeper build to come.
   if (static_cast<int>(levels_.size()) < levels) levels_.resize(levels);
   level_count_ = levels;
@@ -203,6 +226,13 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
     }
     std::fill(data + static_cast<size_t>(end_row) * stride, data + total, outside);
   }
+}
+
+void CorrelationGrid::FillLevels() {
+  const int width = width_, height = height_, stride = stride_, pad = pad_;
+  const std::uint8_t outside = outside_value_;
+  const int levels = level_count_;
+  const float* fine = scratch_.data();
   for (int y = 0; y < height; ++y) {
     std::uint8_t* out = levels_[0].data() + static_cast<size_t>(y + pad) * stride + pad;
     const float* in = fine + static_cast<size_t>(y) * width;
@@ -228,8 +258,6 @@ int CorrelationGrid::Build(const OccupancyGrid& grid, const CellBox& box,
         out[x] = std::max(std::max(a[x], a[x + s]), std::max(b[x], b[x + s]));
     }
   }
-  known_cells_ = known;
-  return known;
 }
 
 int CorrelationGrid::Value(int level, const CellIndex& cell) const {

@@ -96,6 +96,16 @@ class CorrelationGrid {
  private:
   friend class CorrelativeScanMatcher;
 
+  // The phases of Build: the window (clipped box, padding, the outside score); the fine
+  // scores of the grid's cells (returns the known cells); the near-miss smoothing; the
+  // levels' padding; level 0 and the max pyramid above it.
+  void SetWindow(const mapping::OccupancyGrid& grid, const mapping::CellBox& box,
+                 const CorrelativeScanMatcherOptions& search);
+  int FillFine(const mapping::OccupancyGrid& grid);
+  void SmoothFine();
+  void PadLevels(int levels);
+  void FillLevels();
+
   const CorrelationGridOptions options_;
   double resolution_m_ = 0.05;
   mapping::CellBox box_;
