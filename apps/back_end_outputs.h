@@ -10,7 +10,7 @@
 #include "core/status.h"
 #include "core/trajectory_io.h"
 
-// The back end's files of a hybrid run (SPEC §2.8: save the graph, reload it for offline
+// The back end's files of a hybrid run (design §9: save the graph, reload it for offline
 // refinement): DIR/graph.g2o and DIR/keyframes.tum, written by hslam map --method hybrid
 // and hslam refine, read back by hslam refine.
 

@@ -1,4 +1,5 @@
-// hslam localize: Monte Carlo localization of a logged run in a saved map (SPEC §2.7, §3).
+// hslam localize: Monte Carlo localization of a logged run in a saved map (design §8; the README's
+// Commands).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

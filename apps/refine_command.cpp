@@ -1,4 +1,4 @@
-// hslam refine: the back end alone over an earlier hybrid run (SPEC §1 offline map
+// hslam refine: the back end alone over an earlier hybrid run (design §1 offline map
 // refinement, §2.8, §3). The run's keyframes, at their corrected poses, and its sequential
 // edges go into a new back end built from the configuration's backend section, which
 // searches the loop closures again and optimises; every scan is then placed between the

@@ -22,7 +22,7 @@ struct ValueSummary {
 };
 ValueSummary SummarizeValues(std::vector<double> values);
 
-// What a mapping run reports in report.json (SPEC §3), whatever the method.
+// What a mapping run reports in report.json (the README's Commands), whatever the method.
 struct RunReport {
   std::string log_path;
   std::string method;

@@ -1,5 +1,5 @@
 // `hslam simulate`: drives the simulated robot through a built-in or image world and
-// writes the CARMEN log, the ground truth and the world map (SPEC §2.2, §3).
+// writes the CARMEN log, the ground truth and the world map (design §3; the README's Commands).
 #include <charconv>
 #include <cmath>
 #include <cstdio>

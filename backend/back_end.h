@@ -20,7 +20,7 @@
 #include "frontend/polar_scan_matcher.h"
 #include "frontend/psm_options.h"
 
-// The pose-graph back end of the hybrid pipeline (SPEC §2.8): keyframes with sequential
+// The pose-graph back end of the hybrid pipeline (design §9): keyframes with sequential
 // edges whose covariance PSM supplies, loop closures from LoopCloser, a Ceres pose graph
 // optimised when the loops ask for it, and the check that throws out loop edges the
 // optimised graph cannot explain.

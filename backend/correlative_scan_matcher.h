@@ -285,7 +285,7 @@ class CorrelativeScanMatcher {
   std::vector<int> suffix_;
 };
 
-// The fine step after a correlative match (SPEC §2.8: "then Gauss-Newton refinement"):
+// The fine step after a correlative match (design §9: a correlative match, then Gauss-Newton):
 // builds *distance_map over the points' extent at `coarse` (plus a margin for the residual
 // error) from `submap` and runs refiner.Refine from `coarse` without a prior. The caller
 // decides whether a result that moved far from `coarse` or did not converge is trusted.

@@ -19,7 +19,7 @@
 #include "frontend/laser_odometry.h"
 #include "mapping/occupancy_grid.h"
 
-// The hybrid pipeline (SPEC §1, §2.8): the FastSLAM front end runs over the log; the best
+// The hybrid pipeline (design §1, §9): the FastSLAM front end runs over the log; the best
 // particle's keyframes go to the back end, which closes loops and optimises; the corrected
 // frame is fed back to the filter; at the end every scan is placed relative to its
 // corrected keyframes and the grid is rebuilt from those poses.

@@ -9,7 +9,7 @@
 namespace hslam::backend {
 
 // A pose-graph node of the hybrid pipeline: one scan of the best particle's trajectory
-// (SPEC §2.8). Its id is its index in the back end's keyframe list and its node id.
+// (design §9). Its id is its index in the back end's keyframe list and its node id.
 struct Keyframe {
   int id = 0;
   // Index of the scan among the log's front-laser scans, and its time.

@@ -17,7 +17,7 @@
 #include "mapping/local_distance_map.h"
 #include "mapping/occupancy_grid.h"
 
-// Loop-closure search of the back end (SPEC §2.8): the keyframes near a new keyframe's
+// Loop-closure search of the back end (design §9): the keyframes near a new keyframe's
 // estimate that the robot left a while ago are candidates; each is verified by matching the
 // new keyframe's scan against a submap of the candidate and its neighbours, first over a
 // wide window by branch and bound, then by Gauss-Newton on the submap's distance map.

@@ -1,4 +1,4 @@
-// SE(2) pose-graph optimisation with Ceres (SPEC §2.8): each node is one (x, y, yaw) block
+// SE(2) pose-graph optimisation with Ceres (design §9): each node is one (x, y, yaw) block
 // whose yaw is on a wrap-around manifold, each edge one relative-pose residual.
 // The least-squares pose graph of Lu & Milios ("Globally consistent range scan alignment
 // for environment mapping", 1997), as in Grisetti et al., "A tutorial on graph-based

@@ -17,7 +17,7 @@
 
 namespace hslam::backend {
 
-// Parameters of the SE(2) pose-graph optimiser (SPEC §2.8). The defaults suit keyframe
+// Parameters of the SE(2) pose-graph optimiser (design §9). The defaults suit keyframe
 // graphs of a few thousand nodes whose edges carry PSM-derived information.
 struct PoseGraphOptions {
   enum class Loss { kNone, kHuber, kCauchy };
@@ -48,7 +48,7 @@ struct PoseGraphOptions {
   // 3 degrees of freedom (9.35), so that the inliers keep most of their weight.
   double loop_loss_scale = 3.0;
   // Linear solver and its sparse library; SPARSE_NORMAL_CHOLESKY with SuiteSparse
-  // (CHOLMOD) is the right one for pose graphs (SPEC §2.8).
+  // (CHOLMOD) is the right one for pose graphs (design §9).
   ceres::LinearSolverType linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   ceres::SparseLinearAlgebraLibraryType sparse_library = ceres::SUITE_SPARSE;
   // Threads for the Jacobian evaluation; 1 keeps results bit-identical run to run, and

@@ -1,4 +1,4 @@
-// Simulated runs for the experiments of SPEC §2.2: a differential-drive robot with
+// Simulated runs for the experiments of design §3: a differential-drive robot with
 // erroneous wheel encoders (the +10 % left-wheel error of the PSM-FastSLAM paper, §3.1),
 // a laser range finder and an optional IMU (the sensors of the IMU/laser paper).
 #include "core/simulator.h"
@@ -15,7 +15,7 @@ namespace {
 constexpr double kDegree = M_PI / 180.0;
 constexpr int kMaxLaps = 100;
 
-// The presets of SPEC §2.2, in LaserPreset order. Range noise and minimum range from the
+// The presets of design §3, in LaserPreset order. Range noise and minimum range from the
 // data sheets (LMS200: 10 mm; URG-04LX: 20 mm class, 20 mm minimum; UTM-30LX: 10 mm,
 // 0.1 m minimum).
 struct LaserPresetRow {

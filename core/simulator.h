@@ -14,7 +14,7 @@
 
 namespace hslam {
 
-// The laser range finders of SPEC §2.2, and the SICK LMS291 of the building suite's
+// The laser range finders of design §3, and the SICK LMS291 of the building suite's
 // 361-beam logs.
 enum class LaserPreset { kSickLms200, kHokuyoUrg04lx, kHokuyoUtm30lx, kSickLms291 };
 

@@ -149,7 +149,7 @@ class FastSlam {
   // first odometry pose, or at the origin without odometry.
   void AddScan(const LaserScan& scan, const FastSlamInput& input);
 
-  // Moves the filter into a corrected frame (the back end's feedback, SPEC §2.8): every
+  // Moves the filter into a corrected frame (the back end's feedback, design §9): every
   // particle's pose becomes T_new_old * pose and `map` (built in the new frame) replaces
   // the map, of every particle in per-particle mode. The trajectories recorded so far stay
   // in the frame they were recorded in. Ignored before the first scan.

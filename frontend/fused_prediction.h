@@ -11,7 +11,7 @@
 //   dX = (1 - w_s) dX_odom + w_s dX_psm,   w_s = K_p / e_psm + dtheta_odom,
 // clamped to [0, 1], with its two conditions (low sum of particle weights, corridor) under
 // which PSM is not trusted. The default mode goes beyond the scalar blend and fuses the two
-// motions per direction by their information matrices (SPEC §2.4).
+// motions per direction by their information matrices (design §5).
 
 namespace hslam::frontend {
 

@@ -283,7 +283,7 @@ void MonteCarloLocalization::Absorb(double min_effective_fraction, Cloud* cloud)
   }
   if (set.Normalize().collapsed) {
     // No weight was a number: nothing says where the robot is, so widen the cloud and go
-    // on with the prediction (SPEC §2.5); Normalize made the weights uniform.
+    // on with the prediction (design §6); Normalize made the weights uniform.
     ++stats_.collapses;
     for (int i = 0; i < set.size(); ++i)
       set.SetPose(i, Jitter(set.particle(i).pose, options_.collapse_sigma_xy_m,

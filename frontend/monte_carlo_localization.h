@@ -19,7 +19,7 @@
 #include "mapping/likelihood_field.h"
 #include "mapping/map_io.h"
 
-// Monte Carlo localization in a known map (SPEC §2.7): the particle filter of the "generic
+// Monte Carlo localization in a known map (design §8): the particle filter of the "generic
 // SLAM, IMU + laser, no kinematic model" paper (Kesper et al., TAROS 2015) run on a saved
 // map, with the odometry motion model (Thrun, Burgard & Fox, Probabilistic Robotics,
 // Table 5.6) as p(x_t | u_t, x_t-1) and the likelihood field (Table 6.3) as p(z_t | x_t).

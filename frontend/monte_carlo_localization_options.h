@@ -31,7 +31,7 @@ struct MonteCarloLocalizationOptions {
   // Tracking start: Gaussian spread around the given pose (metres, radians, 1 sigma).
   double initial_sigma_xy_m = 0.2;
   double initial_sigma_yaw_rad = 0.1;
-  // Resample when N_eff < resample_threshold * N (SPEC §2.5: N/2).
+  // Resample when N_eff < resample_threshold * N (design §6: N/2).
   double resample_threshold = 0.5;
   // A scan's summed log-likelihood enters the weights multiplied by at most this (a
   // tempering exponent on p(z | x)) ...

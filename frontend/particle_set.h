@@ -62,7 +62,7 @@ struct Particle {
 };
 
 struct ParticleSetOptions {
-  // Number of particles N (SPEC §2.5: 50).
+  // Number of particles N (design §6: 50).
   int count = 50;
   // Resample when N_eff < resample_threshold * N (0.5: the usual N/2; 0 never, 1 almost
   // always).
@@ -75,7 +75,7 @@ struct ParticleSetOptions {
 // What ParticleSet::Normalize found.
 struct NormalizeResult {
   // True when no particle had a finite log weight (all -inf, NaN or +inf): the weights
-  // were reset to uniform. The caller should then widen its proposal (SPEC §2.5).
+  // were reset to uniform. The caller should then widen its proposal (design §6).
   bool collapsed = false;
   // log of the sum of the linear weights before normalising (-inf on collapse): the
   // paper's "low weight sum" condition can be checked against it.

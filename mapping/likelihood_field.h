@@ -1,6 +1,6 @@
 // Likelihood-field measurement model: Thrun, Burgard & Fox, Probabilistic Robotics (2005),
 // §6.4, Table 6.3 (likelihood_field_range_finder_model), used as p(z_t | x_t) by the
-// particle filter of the "generic SLAM, IMU + laser, no kinematic model" paper (SPEC §2.5).
+// particle filter of the "generic SLAM, IMU + laser, no kinematic model" paper (design §6).
 #ifndef HSLAM_MAPPING_LIKELIHOOD_FIELD_H_
 #define HSLAM_MAPPING_LIKELIHOOD_FIELD_H_
 

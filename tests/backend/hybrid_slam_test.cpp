@@ -77,7 +77,7 @@ TEST(HybridSlamTest, ImuVelocityModeStaysNearTheTruth) {
   std::printf("office hybrid, imu-velocity: ATE mean %.4f m, %d re-anchorings\n", ate,
               run.reanchors);
   EXPECT_GT(run.reanchors, 0);
-  EXPECT_LT(ate, 0.15);  // SPEC §5: IMU-only modes <= 0.15 m on office
+  EXPECT_LT(ate, 0.15);  // the README's targets: IMU-only modes <= 0.15 m on office
 }
 
 // The corridor loop's lap ends where it began, in a corridor whose walls fit the lap's end

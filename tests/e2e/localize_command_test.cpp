@@ -1,5 +1,5 @@
-// `hslam localize` end to end (SPEC §2.7, §3): tracking and global localization of a
-// simulated office run in the simulator's world map, the outputs, and bad input.
+// `hslam localize` end to end (design §8; the README's Commands): tracking and global localization
+// of a simulated office run in the simulator's world map, the outputs, and bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-// `hslam map` end to end: the outputs of SPEC §3 exist, are readable and agree with the log.
+// `hslam map` end to end: the outputs of the README's Commands exist, are readable and agree with
+// the log.
 #include <gtest/gtest.h>
 
 #include <cstdio>

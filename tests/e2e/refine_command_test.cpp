@@ -1,4 +1,4 @@
-// `hslam refine` end to end (SPEC §1 offline map refinement, §3): the back end alone over
+// `hslam refine` end to end (offline map refinement, design §9): the back end alone over
 // a simulated office run mapped by `hslam map --method hybrid`; its outputs, its accuracy
 // against the run's, the loop search switched off, and bad run folders.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
-// End-to-end tests of `hslam simulate` (SPEC §3): the files it writes, determinism per
-// seed, and the exit code 2 with a one-line reason on bad input.
+// End-to-end tests of `hslam simulate` (the README's Commands): the files it writes, determinism
+// per seed, and the exit code 2 with a one-line reason on bad input.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // Pins the relation metric to its published definition: raw odometry on the three Freiburg
-// benchmark logs must score the published raw-odometry errors quoted in SPEC §4 and the
+// benchmark logs must score the published raw-odometry errors quoted in the radish README and the
 // shared data's README: intel 7.37 m / 39.2°, aces 0.55 m / 2.33°, fr079 6.51 m / 30.3°.
 //
 // The trajectory is OdometryAtScans, i.e. what `hslam map --method odometry` writes: the
