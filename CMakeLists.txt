@@ -65,6 +65,7 @@ else()
 endif()
 
 add_subdirectory(core)
+add_subdirectory(bag)
 add_subdirectory(mapping)
 add_subdirectory(frontend)
 add_subdirectory(backend)

@@ -1,0 +1,103 @@
+#include "bag/ros_conversions.h"
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace hslam::bag {
+namespace {
+
+bool IsType(const std::string& name, const char* package, const char* type) {
+  const std::string p(package), t(type);
+  return name == p + "/msg/" + t || name == p + "/" + t;
+}
+
+// How far the beam count may be from the angle fields' (fence-post conventions differ).
+constexpr double kBeamCountTolerance = 1.05;
+
+}  // namespace
+
+RosType RosTypeOf(const std::string& schema_name) {
+  if (IsType(schema_name, "sensor_msgs", "LaserScan")) return RosType::kLaserScan;
+  if (IsType(schema_name, "nav_msgs", "Odometry")) return RosType::kOdometry;
+  if (IsType(schema_name, "sensor_msgs", "Imu")) return RosType::kImu;
+  if (IsType(schema_name, "tf2_msgs", "TFMessage")) return RosType::kTfMessage;
+  return RosType::kOther;
+}
+
+const char* RosTypeName(RosType type) {
+  switch (type) {
+    case RosType::kLaserScan:
+      return "sensor_msgs/msg/LaserScan";
+    case RosType::kOdometry:
+      return "nav_msgs/msg/Odometry";
+    case RosType::kImu:
+      return "sensor_msgs/msg/Imu";
+    case RosType::kTfMessage:
+      return "tf2_msgs/msg/TFMessage";
+    case RosType::kOther:
+      break;
+  }
+  return "other";
+}
+
+double NanosecondsToSeconds(std::uint64_t ns) {
+  // Seconds and nanoseconds apart: one rounding instead of one on 19 digits.
+  return double(ns / 1000000000u) + double(ns % 1000000000u) * 1e-9;
+}
+
+double MessageTime(const RosHeader& header, std::uint64_t log_time_ns) {
+  return header.stamp_is_zero() ? NanosecondsToSeconds(log_time_ns) : header.stamp_s();
+}
+
+Pose2 PlanarPose(const RosVector3& position, const RosQuaternion& orientation) {
+  return Pose2(position.x, position.y, orientation.Yaw());
+}
+
+bool ToLaserScan(const RosLaserScan& ros, double time_s, const Pose2& T_base_laser, LaserScan* scan,
+                 std::string* why) {
+  const int beams = static_cast<int>(ros.ranges.size());
+  if (!std::isfinite(ros.angle_min) || !std::isfinite(ros.angle_max) ||
+      !std::isfinite(ros.angle_increment) || (beams > 1 && ros.angle_increment == 0.0f)) {
+    *why = "LaserScan angle fields are not finite or the increment is zero";
+    return false;
+  }
+  if (!(ros.range_max > 0.0f) || !std::isfinite(ros.range_max) || !(ros.range_min >= 0.0f) ||
+      !(ros.range_min < ros.range_max)) {
+    *why = "LaserScan range_min / range_max are not 0 <= min < max";
+    return false;
+  }
+  const double expected =
+      beams > 1 ? (double(ros.angle_max) - double(ros.angle_min)) / ros.angle_increment + 1.0 : 1.0;
+  if (beams == 0 || std::abs(expected - beams) > kBeamCountTolerance) {
+    char text[200];
+    std::snprintf(
+        text, sizeof(text),
+        "LaserScan has %d ranges, its angle fields (%.6g .. %.6g step %.6g rad) give %.1f", beams,
+        ros.angle_min, ros.angle_max, ros.angle_increment, expected);
+    *why = text;
+    return false;
+  }
+  scan->time_s = time_s;
+  scan->sensor_id = 0;
+  scan->angle_min_rad = ros.angle_min;
+  scan->angle_increment_rad = ros.angle_increment;
+  scan->range_min_m = ros.range_min;
+  scan->range_max_m = ros.range_max;
+  scan->T_robot_laser = T_base_laser;
+  scan->odom_pose.reset();
+  scan->ranges_m.resize(beams);
+  const float kInvalid = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < beams; ++i) {
+    const float r = ros.ranges[i];
+    if (r == std::numeric_limits<float>::infinity())
+      scan->ranges_m[i] = ros.range_max;
+    else if (!(r > 0.0f) || !(r >= ros.range_min))  // NaN, -inf, <= 0, below range_min
+      scan->ranges_m[i] = kInvalid;
+    else
+      scan->ranges_m[i] = r;
+  }
+  return true;
+}
+
+}  // namespace hslam::bag
