@@ -20,7 +20,7 @@ add_library(hslam_apps
   progress.cpp
 )
 target_include_directories(hslam_apps PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hslam_apps PUBLIC hslam_core hslam_mapping hslam_frontend hslam_backend hslam_evaluation)
+target_link_libraries(hslam_apps PUBLIC hslam_core hslam_bag hslam_mapping hslam_frontend hslam_backend hslam_evaluation)
 # compare reads the runs' report.json (JSON is YAML) with yaml-cpp; config reads the
 # configuration files.
 target_link_libraries(hslam_apps PRIVATE ${HSLAM_YAML_TARGET})

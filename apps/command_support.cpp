@@ -1,7 +1,10 @@
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "apps/commands.h"
+#include "bag/bag_reader.h"
+#include "bag/log_format.h"
 
 namespace hslam::apps {
 
@@ -26,7 +29,23 @@ int ExitCodeFor(const Status& status) {
 
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log) {
-  if (Status s = ReadCarmenLog(path, options, log); !s.ok()) return s;
+  return ReadLogForMapping(path, options, bag::BagReaderOptions(), quiet, log);
+}
+
+Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options,
+                         const bag::BagReaderOptions& bag_options, bool quiet, SensorLog* log) {
+  bag::LogFormat format = bag::LogFormat::kCarmen;
+  if (Status s = bag::DetectLogFormat(path, &format); !s.ok()) return s;
+  if (format == bag::LogFormat::kRos1Bag || format == bag::LogFormat::kRosbag2)
+    return Status::InvalidInput(path + ": a " + bag::LogFormatName(format) +
+                                " is not read yet (CARMEN and MCAP are): convert it to MCAP");
+  if (format == bag::LogFormat::kMcap) {
+    if (Status s = bag::ReadBagLog(path, bag_options, log); !s.ok()) return s;
+    if (!quiet)
+      for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
+  } else if (Status s = ReadCarmenLog(path, options, log); !s.ok()) {
+    return s;
+  }
   if (log->skipped_lines > 0 && !quiet) {
     for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
     const std::size_t unshown = static_cast<std::size_t>(log->skipped_lines) - log->warnings.size();
@@ -46,6 +65,38 @@ Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& opt
               << "\n";
   if (log->ScansOf(0).empty())
     return Status::InvalidInput(path + ": no laser scans (front laser) in log");
+  return Status::Ok();
+}
+
+void AddBagOptions(ArgumentParser* parser) {
+  parser->AddOption("--scan-topic", "TOPIC",
+                    "bag: the sensor_msgs/LaserScan topic (default: the only one)");
+  parser->AddOption("--odom-topic", "TOPIC",
+                    "bag: the nav_msgs/Odometry topic (default: the only one, else odom -> "
+                    "base_link on /tf; 'none': no odometry)");
+  parser->AddOption("--imu-topic", "TOPIC",
+                    "bag: the sensor_msgs/Imu topic (default: the only one; 'none': no IMU)");
+  parser->AddOption("--base-frame", "FRAME", "bag: the robot's frame", "base_link");
+  parser->AddOption("--odom-frame", "FRAME",
+                    "bag: the odometry frame on /tf (default: base frame's parent there)");
+  parser->AddOption("--laser-mount", "X,Y,YAW",
+                    "bag: the laser's mounting on the robot (m, m, rad) instead of /tf_static");
+}
+
+Status GetBagOptions(const ArgumentParser& parser, bag::BagReaderOptions* options) {
+  options->scan_topic = parser.Get("--scan-topic");
+  options->odom_topic = parser.Get("--odom-topic");
+  options->imu_topic = parser.Get("--imu-topic");
+  options->base_frame = parser.Get("--base-frame");
+  options->odom_frame = parser.Get("--odom-frame");
+  if (!parser.Has("--laser-mount")) return Status::Ok();
+  const std::string text = parser.Get("--laser-mount");
+  double x = 0, y = 0, yaw = 0;
+  char end = 0;
+  if (std::sscanf(text.c_str(), "%lf,%lf,%lf%c", &x, &y, &yaw, &end) != 3 || !std::isfinite(x) ||
+      !std::isfinite(y) || !std::isfinite(yaw))
+    return Status::InvalidInput("--laser-mount needs x,y,yaw (m, m, rad), got '" + text + "'");
+  options->laser_mount = Pose2(x, y, yaw);
   return Status::Ok();
 }
 

@@ -3,6 +3,7 @@
 
 #include "apps/argument_parser.h"
 #include "apps/interrupt.h"
+#include "bag/bag_reader_options.h"
 #include "core/carmen_reader.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
@@ -21,10 +22,21 @@ int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
 int RunRefineCommand(int argc, char** argv);
 
-// Reads a CARMEN log for a command that maps or localizes: warns (unless quiet) about
-// skipped lines and reordered time stamps; fails when it has no front-laser scan.
+// Reads a log for a command that maps or localizes, in the format its first bytes name
+// (bag/log_format.h): CARMEN with `options`, an MCAP bag with `bag_options` (the first form:
+// topics and frames chosen from the bag). Warns (unless quiet) about skipped lines,
+// reordered time stamps and a truncated bag; fails when it has no front-laser scan, and on
+// a ROS 1 bag or rosbag2 folder (not read yet).
 Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
                          SensorLog* log);
+Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options,
+                         const bag::BagReaderOptions& bag_options, bool quiet, SensorLog* log);
+
+// The options that choose a bag's topics and frames (--scan-topic, --odom-topic,
+// --imu-topic, --base-frame, --odom-frame, --laser-mount): declared on `parser`, then read
+// back after parsing (a malformed --laser-mount is a usage error).
+void AddBagOptions(ArgumentParser* parser);
+Status GetBagOptions(const ArgumentParser& parser, bag::BagReaderOptions* options);
 
 // A command stopped by a signal before it had anything to write: says so on stderr
 // ("PREFIX: interrupted before any scan was placed; nothing written to DIR", DIR as it

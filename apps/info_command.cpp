@@ -4,6 +4,8 @@
 #include <limits>
 
 #include "apps/commands.h"
+#include "bag/bag_reader.h"
+#include "bag/log_format.h"
 #include "core/carmen_reader.h"
 
 namespace hslam::apps {
@@ -53,13 +55,58 @@ void PrintLaser(const LaserSummary& laser, int sensor_id) {
               laser.beams > 0 ? 100.0 * laser.hits / laser.beams : 0.0);
 }
 
+// Every topic of a bag: type, count, rate (log times), frame ids.
+void PrintTopics(const bag::BagContents& contents) {
+  std::size_t topic_width = 5, type_width = 4;
+  for (const bag::BagTopic& topic : contents.topics) {
+    topic_width = std::max(topic_width, topic.topic.size());
+    type_width = std::max(type_width, topic.type.size());
+  }
+  std::printf("format:        MCAP%s\n",
+              contents.profile.empty() ? "" : (" (profile " + contents.profile + ")").c_str());
+  std::printf("topics:        %zu\n", contents.topics.size());
+  for (const bag::BagTopic& topic : contents.topics) {
+    std::string frames;
+    for (const std::string& frame : topic.frame_ids) frames += (frames.empty() ? "" : ", ") + frame;
+    std::printf("  %-*s  %-*s  %7lld msgs  %8.2f Hz  %s\n", int(topic_width), topic.topic.c_str(),
+                int(type_width), topic.type.c_str(), static_cast<long long>(topic.count),
+                topic.RateHz(), frames.empty() ? "-" : frames.c_str());
+  }
+}
+
+// Which topics and frames became the laser, odometry and IMU.
+void PrintChoice(const bag::BagContents& contents) {
+  std::printf("laser topic:   %s (frame %s, mounting %s)\n", contents.scan_topic.c_str(),
+              contents.laser_frame.empty() ? "-" : contents.laser_frame.c_str(),
+              contents.mount_from_tf
+                  ? (contents.base_frame + " <- " + contents.laser_frame + " from tf").c_str()
+                  : "given or none");
+  if (!contents.odom_topic.empty())
+    std::printf("odometry from: %s\n", contents.odom_topic.c_str());
+  else if (contents.odometry_from_tf)
+    std::printf("odometry from: %s -> %s on /tf\n", contents.odom_frame.c_str(),
+                contents.base_frame.c_str());
+  if (!contents.imu_topic.empty()) std::printf("imu from:      %s\n", contents.imu_topic.c_str());
+}
+
 }  // namespace
 
 int RunInfoCommand(int argc, char** argv) {
-  ArgumentParser parser("info", "Prints what a CARMEN log (plain, .gz or .bz2) contains.");
+  ArgumentParser parser("info",
+                        "Prints what a log contains: a CARMEN log (plain, .gz or .bz2) or a ROS 2 "
+                        "bag in MCAP form (every topic, then the laser chosen).");
   parser.AddPositional("LOG", "the log file");
   parser.AddFlag("--strict", "fail on the first bad line instead of skipping it");
+  AddBagOptions(&parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
+  bag::BagReaderOptions bag_options;
+  if (Status s = GetBagOptions(parser, &bag_options); !s.ok()) return ExitCodeFor(s);
+  const std::string& path = parser.Positional(0);
+  bag::LogFormat format = bag::LogFormat::kCarmen;
+  if (Status s = bag::DetectLogFormat(path, &format); !s.ok()) return ExitCodeFor(s);
+  if (format == bag::LogFormat::kRos1Bag || format == bag::LogFormat::kRosbag2)
+    return ExitCodeFor(Status::InvalidInput(path + ": a " + bag::LogFormatName(format) +
+                                            " is not read yet (CARMEN and MCAP are)"));
 
   CarmenReaderOptions options;
   options.strict = parser.Has("--strict");
@@ -87,23 +134,39 @@ int RunInfoCommand(int argc, char** argv) {
     ++imu_readings;
   };
   SensorLog log;
-  const Status status = ScanCarmenLog(parser.Positional(0), options, visit, &log);
-  if (!status.ok()) return ExitCodeFor(status);
+  bag::BagContents contents;
+  if (format == bag::LogFormat::kMcap) {
+    // The topics first, so that they are listed even when no laser can be chosen.
+    if (Status s = bag::ListBagTopics(path, bag_options, &contents); !s.ok()) return ExitCodeFor(s);
+    std::printf("log:           %s\n", path.c_str());
+    PrintTopics(contents);
+    if (!contents.selection.ok()) return ExitCodeFor(contents.selection);
+    if (Status s = bag::ScanBagLog(path, bag_options, visit, &log, &contents); !s.ok())
+      return ExitCodeFor(s);
+    PrintChoice(contents);
+  } else {
+    const Status status = ScanCarmenLog(path, options, visit, &log);
+    if (!status.ok()) return ExitCodeFor(status);
+    std::printf("log:           %s\n", path.c_str());
+  }
   // Without ODOM lines, the odometry is the poses the front laser's messages carry.
   const bool odometry_from_scans = odometry_readings == 0 && front_scans_with_odometry > 0;
   if (odometry_from_scans) odometry_readings = front_scans_with_odometry;
 
-  std::printf("log:           %s\n", parser.Positional(0).c_str());
   std::printf("duration:      %.1f s\n", last_s > first_s ? last_s - first_s : 0.0);
-  std::printf("messages:     ");
-  for (const auto& [type, count] : log.message_counts) std::printf(" %s %d", type.c_str(), count);
-  std::printf("\n");
+  if (format == bag::LogFormat::kCarmen) {
+    std::printf("messages:     ");
+    for (const auto& [type, count] : log.message_counts) std::printf(" %s %d", type.c_str(), count);
+    std::printf("\n");
+  }
   for (int sensor = 0; sensor < 4; ++sensor) PrintLaser(lasers[sensor], sensor);
   if (odometry_readings == 0)
     std::printf("odometry:      none\n");
   else
     std::printf("odometry:      %zu readings%s\n", odometry_readings,
                 odometry_from_scans ? " (from the laser messages: no ODOM lines)" : "");
+  for (const std::string& warning : contents.warnings)
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
   std::printf("imu:           %s\n",
               imu_readings == 0 ? "none" : (std::to_string(imu_readings) + " readings").c_str());
   if (log.odometry_jumps > 0) {
