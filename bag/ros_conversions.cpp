@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <numeric>
 
 namespace hslam::bag {
 namespace {
@@ -14,6 +15,37 @@ bool IsType(const std::string& name, const char* package, const char* type) {
 
 // How far the beam count may be from the angle fields' (fence-post conventions differ).
 constexpr double kBeamCountTolerance = 1.05;
+
+// The double p * pi / q (p / q in lowest terms), for q a multiple of 2.
+double PiFraction(long p, long q) {
+  const long g = std::gcd(p < 0 ? -p : p, q);
+  return p == 0 ? 0.0 : M_PI * double(p / g) / double(q / g);
+}
+
+// ROS keeps angles in float32, while drivers (and CARMEN's FLASER geometry) compute them as
+// a whole number of steps of pi: 0.25 deg (pi / 720) or pi / 512 (URG's 1024 steps per turn)
+// for a start angle, pi / k or 2 pi / k for an increment. When the float is exactly such a
+// value rounded to float, that value is taken, so bearings are what the driver meant
+// rather than float-rounded (a CARMEN log and its MCAP copy then map identically). Either
+// way the angle is within half a float step of the float.
+double AngleFromFloat(float value) {
+  for (const long q : {720L, 512L}) {
+    const long p = std::lround(double(value) / M_PI * q);
+    if (float(PiFraction(p, q)) == value) return PiFraction(p, q);
+  }
+  return value;
+}
+
+double IncrementFromFloat(float value) {
+  if (!(std::abs(value) > 0.0f)) return value;
+  for (const double turn : {M_PI, 2.0 * M_PI}) {
+    const double k = std::round(turn / std::abs(double(value)));
+    if (k < 1.0 || k > 1e7) continue;
+    const double candidate = std::copysign(turn / k, double(value));
+    if (float(candidate) == value) return candidate;
+  }
+  return value;
+}
 
 }  // namespace
 
@@ -80,8 +112,8 @@ bool ToLaserScan(const RosLaserScan& ros, double time_s, const Pose2& T_base_las
   }
   scan->time_s = time_s;
   scan->sensor_id = 0;
-  scan->angle_min_rad = ros.angle_min;
-  scan->angle_increment_rad = ros.angle_increment;
+  scan->angle_min_rad = AngleFromFloat(ros.angle_min);
+  scan->angle_increment_rad = IncrementFromFloat(ros.angle_increment);
   scan->range_min_m = ros.range_min;
   scan->range_max_m = ros.range_max;
   scan->T_robot_laser = T_base_laser;

@@ -24,6 +24,8 @@ double NanosecondsToSeconds(std::uint64_t ns);
 Pose2 PlanarPose(const RosVector3& position, const RosQuaternion& orientation);
 
 // A LaserScan as HybridSLAM keeps it (core/sensor_data.h), mounted at T_base_laser.
+// Angles: a float that is the rounding of a whole number of steps of pi (0.25 deg, pi / k)
+// is taken as that value in double, else as it is (see AngleFromFloat in the source).
 // Ranges: NaN, -inf, zero, negative or below range_min are invalid beams (NaN); +inf (REP
 // 117: nothing within range) becomes range_max, a max-range return; readings above
 // range_max stay as they are (also max-range returns, no hit). False, with the reason in

@@ -37,6 +37,12 @@ bool ReadQuaternion(CdrReader* cdr, const char* field, RosQuaternion* q) {
 }  // namespace
 
 double RosQuaternion::Yaw() const {
+  // A rotation about z alone (the planar case): 2 atan2(z, w) loses less than the general
+  // formula (a heading written as (sin(yaw/2), cos(yaw/2)) comes back exactly more often).
+  if (x == 0.0 && y == 0.0) {
+    const double yaw = 2.0 * std::atan2(z, w);
+    return yaw > M_PI ? yaw - 2.0 * M_PI : (yaw <= -M_PI ? yaw + 2.0 * M_PI : yaw);
+  }
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));
 }
 
