@@ -16,6 +16,7 @@ function(hslam_add_test_suite name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(bag)
 add_subdirectory(mapping)
 add_subdirectory(frontend)
 add_subdirectory(backend)
