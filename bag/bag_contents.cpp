@@ -190,6 +190,10 @@ Status ListBagTopics(const std::string& path, const BagReaderOptions& options,
     if (!DecodeTfMessage(message.data, message.size, &tf, &why))
       return Status::InvalidInput(reader->Where(message) + " on " + channel.topic + ": " + why);
     for (const RosTransform& t : tf.transforms) {
+      if (!IsFinite(t))
+        return Status::InvalidInput(reader->Where(message) + " on " + channel.topic +
+                                    ": the transform " + t.header.frame_id + " -> " +
+                                    t.child_frame_id + " is not finite (NaN or inf)");
       NoteFrame(t.header.frame_id + " -> " + t.child_frame_id, &topic);
       transforms.tree.Set(t.header.frame_id, t.child_frame_id,
                           PlanarPose(t.translation, t.rotation));

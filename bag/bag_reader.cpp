@@ -26,6 +26,11 @@ Role RoleOf(const McapChannel& channel, const BagContents& contents) {
   return Role::kIgnored;
 }
 
+bool Finite(bool finite, const char* type, std::string* why) {
+  if (!finite) *why = std::string(type) + " holds a value that is not finite (NaN or inf)";
+  return finite;
+}
+
 // Decodes the chosen topics' messages one at a time and hands them on.
 class MessageDecoder {
  public:
@@ -48,14 +53,16 @@ class MessageDecoder {
         }
         break;
       case Role::kOdometry:
-        decoded = DecodeOdometry(message.data, message.size, &ros_odometry_, &why);
+        decoded = DecodeOdometry(message.data, message.size, &ros_odometry_, &why) &&
+                  Finite(IsFinite(ros_odometry_), "nav_msgs/Odometry", &why);
         if (decoded)
           Odometry({MessageTime(ros_odometry_.header, message.log_time_ns),
                     PlanarPose(ros_odometry_.position, ros_odometry_.orientation),
                     ros_odometry_.linear_velocity.x, ros_odometry_.angular_velocity.z});
         break;
       case Role::kImu:
-        decoded = DecodeImu(message.data, message.size, &ros_imu_, &why);
+        decoded = DecodeImu(message.data, message.size, &ros_imu_, &why) &&
+                  Finite(IsFinite(ros_imu_), "sensor_msgs/Imu", &why);
         if (decoded) {
           const ImuReading imu{MessageTime(ros_imu_.header, message.log_time_ns),
                                ros_imu_.angular_velocity.z, ros_imu_.linear_acceleration.x,

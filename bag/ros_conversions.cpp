@@ -86,6 +86,24 @@ Pose2 PlanarPose(const RosVector3& position, const RosQuaternion& orientation) {
   return Pose2(position.x, position.y, orientation.Yaw());
 }
 
+namespace {
+bool Finite(const RosVector3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+bool Finite(const RosQuaternion& q) {
+  return std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w);
+}
+}  // namespace
+
+bool IsFinite(const RosOdometry& o) {
+  return Finite(o.position) && Finite(o.orientation) && Finite(o.linear_velocity) &&
+         Finite(o.angular_velocity);
+}
+bool IsFinite(const RosImu& imu) {
+  return Finite(imu.angular_velocity) && Finite(imu.linear_acceleration);
+}
+bool IsFinite(const RosTransform& t) { return Finite(t.translation) && Finite(t.rotation); }
+
 bool ToLaserScan(const RosLaserScan& ros, double time_s, const Pose2& T_base_laser, LaserScan* scan,
                  std::string* why) {
   const int beams = static_cast<int>(ros.ranges.size());

@@ -23,6 +23,12 @@ double NanosecondsToSeconds(std::uint64_t ns);
 // The planar pose (x, y, yaw) of a 3D position and orientation.
 Pose2 PlanarPose(const RosVector3& position, const RosQuaternion& orientation);
 
+// Whether every number HybridSLAM takes from the message is finite (a NaN pose would
+// poison everything after it: such a message is an error, not a reading).
+bool IsFinite(const RosOdometry& odometry);
+bool IsFinite(const RosImu& imu);
+bool IsFinite(const RosTransform& transform);
+
 // A LaserScan as HybridSLAM keeps it (core/sensor_data.h), mounted at T_base_laser.
 // Angles: a float that is the rounding of a whole number of steps of pi (0.25 deg, pi / k)
 // is taken as that value in double, else as it is (see AngleFromFloat in the source).

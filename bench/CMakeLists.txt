@@ -14,3 +14,6 @@ target_link_libraries(pose_graph_benchmark PRIVATE hslam_backend benchmark::benc
 
 add_executable(correlative_scan_matcher_benchmark correlative_scan_matcher_benchmark.cpp)
 target_link_libraries(correlative_scan_matcher_benchmark PRIVATE hslam_backend benchmark::benchmark)
+
+add_executable(bag_decode_benchmark bag_decode_benchmark.cpp)
+target_link_libraries(bag_decode_benchmark PRIVATE hslam_bag PkgConfig::ZSTD benchmark::benchmark)

@@ -9,6 +9,8 @@ endfunction()
 hslam_add_fuzzer(carmen_reader_fuzzer hslam_core)
 hslam_add_fuzzer(g2o_io_fuzzer hslam_core)
 hslam_add_fuzzer(map_io_fuzzer hslam_mapping)
+hslam_add_fuzzer(mcap_reader_fuzzer hslam_bag)
+hslam_add_fuzzer(cdr_fuzzer hslam_bag)
 
 # The configuration loader is compiled in alone rather than linking hslam_apps, so the fuzz
 # build compiles none of the commands; it needs the option structs of every component.

@@ -35,7 +35,8 @@ if ((${#missing[@]} > 0)); then
 fi
 
 build="build-fuzz"
-targets=(carmen_reader_fuzzer g2o_io_fuzzer map_io_fuzzer config_fuzzer)
+targets=(carmen_reader_fuzzer g2o_io_fuzzer map_io_fuzzer config_fuzzer mcap_reader_fuzzer
+  cdr_fuzzer)
 generator=()
 if command -v ninja >/dev/null 2>&1; then generator=(-G Ninja); fi
 if [[ ! -f $build/CMakeCache.txt ]]; then
@@ -57,6 +58,8 @@ fuzz() {
     g2o_io_fuzzer) seeds=g2o ;;
     map_io_fuzzer) seeds=map ;;
     config_fuzzer) seeds=config ;;
+    mcap_reader_fuzzer) seeds=mcap ;;
+    cdr_fuzzer) seeds=cdr ;;
   esac
   local work=$build/fuzz-corpus/$target findings=$build/findings/$target
   local log=$build/fuzz-logs/$target.log start=$SECONDS rc=0
