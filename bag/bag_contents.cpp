@@ -7,9 +7,14 @@
 #include "bag/mcap_reader.h"
 #include "bag/ros_messages.h"
 #include "bag/transform_tree.h"
+#include "core/text_parsing.h"
 
 namespace hslam::bag {
 namespace {
+
+// A one-line InvalidInput: the file's own strings (topics, types, frame ids) may hold
+// control characters, shown escaped.
+Status Bad(const std::string& message) { return Status::InvalidInput(PrintableText(message)); }
 
 constexpr std::size_t kMaxFrameIds = 8;
 
@@ -42,14 +47,13 @@ bool ChooseTopic(const BagContents& contents, RosType kind, const std::string& n
   if (!named.empty()) {
     const BagTopic* topic = contents.Find(named);
     if (topic == nullptr) {
-      *status = Status::InvalidInput(path + ": no topic " + named + " (" + type +
-                                     " topics: " + TopicsOfKind(contents, kind) + ")");
+      *status = Bad(path + ": no topic " + named + " (" + type +
+                    " topics: " + TopicsOfKind(contents, kind) + ")");
       return false;
     }
     if (topic->kind != kind) {
-      *status = Status::InvalidInput(path + ": topic " + named + " has type " + topic->type +
-                                     ", not " + type + " (" + type +
-                                     " topics: " + TopicsOfKind(contents, kind) + ")");
+      *status = Bad(path + ": topic " + named + " has type " + topic->type + ", not " + type +
+                    " (" + type + " topics: " + TopicsOfKind(contents, kind) + ")");
       return false;
     }
     *chosen = named;
@@ -58,23 +62,23 @@ bool ChooseTopic(const BagContents& contents, RosType kind, const std::string& n
     for (const BagTopic& topic : contents.topics)
       if (topic.kind == kind) candidates.push_back(topic.topic);
     if (candidates.size() > 1) {
-      *status = Status::InvalidInput(path + ": " + std::to_string(candidates.size()) + " " + type +
-                                     " topics (" + List(candidates) + "): choose one with " + flag);
+      *status = Bad(path + ": " + std::to_string(candidates.size()) + " " + type + " topics (" +
+                    List(candidates) + "): choose one with " + flag);
       return false;
     }
     if (candidates.empty()) {
       if (!required) return true;
       std::vector<std::string> all;
       for (const BagTopic& topic : contents.topics) all.push_back(topic.topic + " " + topic.type);
-      *status = Status::InvalidInput(path + ": no " + type + " topic (topics: " + List(all) + ")");
+      *status = Bad(path + ": no " + type + " topic (topics: " + List(all) + ")");
       return false;
     }
     *chosen = candidates.front();
   }
   const BagTopic* topic = contents.Find(*chosen);
   if (topic->message_encoding != "cdr") {
-    *status = Status::InvalidInput(path + ": topic " + *chosen + " has message encoding '" +
-                                   topic->message_encoding + "', not cdr (ROS 2)");
+    *status = Bad(path + ": topic " + *chosen + " has message encoding '" +
+                  topic->message_encoding + "', not cdr (ROS 2)");
     return false;
   }
   return true;
@@ -111,7 +115,7 @@ Status Select(const BagReaderOptions& options, const Transforms& transforms,
     contents->T_base_laser = *mount;
     contents->mount_from_tf = true;
   } else {
-    return Status::InvalidInput(
+    return Bad(
         path + ": no transform " + contents->base_frame + " <- " + contents->laser_frame +
         " (the scans' frame) on /tf_static or /tf (transforms: " + List(transforms.tree.Edges()) +
         "): choose the robot frame with --base-frame or give the mounting with --laser-mount "
@@ -124,9 +128,9 @@ Status Select(const BagReaderOptions& options, const Transforms& transforms,
     if (transforms.base_parents.size() > 1) {
       std::vector<std::string> parents;
       for (const auto& [parent, count] : transforms.base_parents) parents.push_back(parent);
-      return Status::InvalidInput(path + ": " + contents->base_frame + " has " +
-                                  std::to_string(parents.size()) + " parents on /tf (" +
-                                  List(parents) + "): choose the odometry frame with --odom-frame");
+      return Bad(path + ": " + contents->base_frame + " has " + std::to_string(parents.size()) +
+                 " parents on /tf (" + List(parents) +
+                 "): choose the odometry frame with --odom-frame");
     }
     if (transforms.base_parents.empty()) return Status::Ok();
     odom_frame = transforms.base_parents.begin()->first;
@@ -182,18 +186,17 @@ Status ListBagTopics(const std::string& path, const BagReaderOptions& options,
     if (topic.kind == RosType::kOther || topic.message_encoding != "cdr") continue;
     if (topic.kind != RosType::kTfMessage) {
       if (!DecodeHeader(message.data, message.size, &header, &why))
-        return Status::InvalidInput(reader->Where(message) + " on " + channel.topic + ": " + why);
+        return Bad(reader->Where(message) + " on " + channel.topic + ": " + why);
       NoteFrame(header.frame_id, &topic);
       continue;
     }
     if (channel.topic != "/tf" && channel.topic != "/tf_static") continue;
     if (!DecodeTfMessage(message.data, message.size, &tf, &why))
-      return Status::InvalidInput(reader->Where(message) + " on " + channel.topic + ": " + why);
+      return Bad(reader->Where(message) + " on " + channel.topic + ": " + why);
     for (const RosTransform& t : tf.transforms) {
       if (!IsFinite(t))
-        return Status::InvalidInput(reader->Where(message) + " on " + channel.topic +
-                                    ": the transform " + t.header.frame_id + " -> " +
-                                    t.child_frame_id + " is not finite (NaN or inf)");
+        return Bad(reader->Where(message) + " on " + channel.topic + ": the transform " +
+                   t.header.frame_id + " -> " + t.child_frame_id + " is not finite (NaN or inf)");
       NoteFrame(t.header.frame_id + " -> " + t.child_frame_id, &topic);
       transforms.tree.Set(t.header.frame_id, t.child_frame_id,
                           PlanarPose(t.translation, t.rotation));

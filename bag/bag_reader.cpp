@@ -8,9 +8,14 @@
 #include "bag/mcap_reader.h"
 #include "bag/ros_messages.h"
 #include "bag/transform_tree.h"
+#include "core/text_parsing.h"
 
 namespace hslam::bag {
 namespace {
+
+// A one-line InvalidInput: the file's own strings (topics, types, frame ids) may hold
+// control characters, shown escaped.
+Status Bad(const std::string& message) { return Status::InvalidInput(PrintableText(message)); }
 
 // What a channel's messages become.
 enum class Role : std::uint8_t { kUnknown, kIgnored, kScan, kOdometry, kImu, kTfOdometry };
@@ -83,9 +88,7 @@ class MessageDecoder {
       case Role::kIgnored:
         break;
     }
-    if (!decoded)
-      return Status::InvalidInput(reader.Where(message) + " on " + message.channel->topic + ": " +
-                                  why);
+    if (!decoded) return Bad(reader.Where(message) + " on " + message.channel->topic + ": " + why);
     return Status::Ok();
   }
 

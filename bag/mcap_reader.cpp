@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include "core/text_parsing.h"
+
 namespace hslam::bag {
 namespace {
 
@@ -170,7 +172,9 @@ Status McapReader::FromMemory(std::string name, std::string_view bytes,
 }
 
 bool McapReader::Fail(std::uint64_t offset, const std::string& what) {
-  status_ = Status::InvalidInput(name_ + ": byte " + std::to_string(offset) + ": " + what);
+  // `what` may quote the file's strings (a compression name, a topic): escaped, one line.
+  status_ =
+      Status::InvalidInput(name_ + ": byte " + std::to_string(offset) + ": " + PrintableText(what));
   done_ = true;
   return false;
 }

@@ -29,6 +29,7 @@ double PiFraction(long p, long q) {
 // rather than float-rounded (a CARMEN log and its MCAP copy then map identically). Either
 // way the angle is within half a float step of the float.
 double AngleFromFloat(float value) {
+  if (!(std::abs(value) <= 4.0f * float(M_PI))) return value;  // no angle of a scan
   for (const long q : {720L, 512L}) {
     const long p = std::lround(double(value) / M_PI * q);
     if (float(PiFraction(p, q)) == value) return PiFraction(p, q);

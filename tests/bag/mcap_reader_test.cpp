@@ -91,6 +91,19 @@ TEST(McapReaderTest, AnUnknownCompressionIsAnErrorNamingTheChunksOffset) {
                 "zstd)");
 }
 
+// Found by mcap_reader_fuzzer: a string of the file quoted in an error stays one line.
+TEST(McapReaderTest, ControlCharactersOfTheFileAreEscapedInErrors) {
+  std::string bytes = ReadBytes(Fixture("unknown_compression.mcap"));
+  std::size_t at;
+  while ((at = bytes.find("brotli")) != std::string::npos) bytes.replace(at, 6, "br\nt\ri");
+  std::unique_ptr<McapReader> reader;
+  ASSERT_TRUE(McapReader::FromMemory("x.mcap", bytes, &reader).ok());
+  ReadAll(reader.get());
+  EXPECT_EQ(reader->status().message(),
+            "x.mcap: byte 47: chunk compression 'br\\x0at\\x0di' is not supported (supported: "
+            "none, lz4, zstd)");
+}
+
 TEST(McapReaderTest, NotMcapOrABrokenHeaderIsAnError) {
   std::unique_ptr<McapReader> reader;
   Status status = McapReader::FromMemory("x.mcap", "#ROSBAG V2.0\n", &reader);

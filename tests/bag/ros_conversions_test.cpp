@@ -62,6 +62,13 @@ TEST(RosConversionsTest, FloatAnglesOfWholeStepsOfPiAreTakenExactly) {
   ASSERT_TRUE(ToLaserScan(odd, 0, Pose2(), &scan, &why)) << why;
   EXPECT_EQ(scan.angle_min_rad, double(-1.2345f));
   EXPECT_EQ(scan.angle_increment_rad, double(0.2469f));
+  // Found by cdr_fuzzer: a huge start angle is no multiple of a step (no overflow).
+  RosLaserScan huge = Scan(3);
+  huge.angle_min = -3e38f;
+  huge.angle_max = 3e38f;
+  huge.angle_increment = 3e38f;
+  ASSERT_TRUE(ToLaserScan(huge, 0, Pose2(), &scan, &why)) << why;
+  EXPECT_EQ(scan.angle_min_rad, double(-3e38f));
 }
 
 TEST(RosConversionsTest, RangesThatDoNotMatchTheAnglesAreAnError) {
