@@ -12,7 +12,7 @@ packages=(
   libeigen3-dev libceres-dev libsuitesparse-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev
   libyaml-cpp-dev libgtest-dev libgmock-dev libbenchmark-dev
-  zlib1g-dev libbz2-dev time
+  zlib1g-dev libbz2-dev liblz4-dev libzstd-dev time
   clang libclang-rt-14-dev
 )
 
