@@ -13,8 +13,8 @@
 #           value, syntax error);
 #   mcap    the MCAP fixtures of tests/fixtures/bag (written by @mcap/core: chunks none, lz4,
 #           zstd; unchunked; truncated; bad messages);
-#   cdr     the CDR messages (LaserScan, Odometry, Imu, TFMessage) of basic.mcap's
-#           uncompressed chunks.
+#   cdr     one CDR message of each type read (tests/fixtures/bag/cdr: LaserScan, Odometry,
+#           Imu, TFMessage, written by the same independent writer).
 # The simulated seeds need build/bin/hslam (HSLAM_BIN); without it they are skipped.
 #   fuzz/make_corpus.sh OUT_DIR
 set -euo pipefail
@@ -177,29 +177,7 @@ printf 'grid:\n  resolution_m: 0.1\n  resolution_m: 0.2\n' >"$out/config/duplica
 printf -- '- psm\n- grid\n' >"$out/config/list.yaml"
 
 cp tests/fixtures/bag/*.mcap "$out/mcap/"
-# Each Message record of basic.mcap's chunks (stored uncompressed): opcode 0x05, length,
-# channel (2), sequence (4), log and publish time (8 + 8), then the CDR bytes.
-python3 - tests/fixtures/bag/basic.mcap "$out/cdr" <<'PY'
-import struct, sys
-data, out = open(sys.argv[1], "rb").read(), sys.argv[2]
-def records(buf, pos, end):
-    while pos + 9 <= end:
-        op, length = buf[pos], struct.unpack_from("<Q", buf, pos + 1)[0]
-        yield op, pos + 9, length
-        pos += 9 + length
-seen = 0
-for op, body, length in records(data, 8, len(data)):
-    if op != 0x06:
-        continue
-    pos = body + 8 + 8 + 8 + 4
-    n = struct.unpack_from("<I", data, pos)[0]
-    pos += 4 + n
-    size = struct.unpack_from("<Q", data, pos)[0]
-    for inner, ibody, ilength in records(data, pos + 8, pos + 8 + size):
-        if inner == 0x05 and seen < 12:
-            open(f"{out}/message-{seen}.cdr", "wb").write(data[ibody + 22: ibody + ilength])
-            seen += 1
-PY
+cp tests/fixtures/bag/cdr/*.cdr "$out/cdr/"
 
 for corpus in carmen g2o map config mcap cdr; do
   echo "make_corpus: $out/$corpus: $(find "$out/$corpus" -type f | wc -l) seeds," \
