@@ -38,6 +38,33 @@ TEST(BagRoundTripTest, TheMcapCopyOfACarmenLogMapsIdentically) {
   }
 }
 
+// localize and refine --log read the bag through the same call (ReadLogForMapping).
+TEST(BagRoundTripTest, LocalizeAndRefineGiveTheSameTrajectoryOnTheMcapCopy) {
+  TemporaryDirectory dir;
+  std::string err;
+  ASSERT_EQ(RunHslam("map " + Fixture("office_slice.clf.bz2") + " --quiet --out " + dir.File("run"),
+                     nullptr, &err),
+            0)
+      << err;
+  for (const char* log : {"office_slice.clf.bz2", "office_slice.mcap"}) {
+    const std::string name = log == std::string("office_slice.mcap") ? "mcap" : "clf";
+    ASSERT_EQ(RunHslam("localize " + Fixture(log) + " --map " + dir.File("run/map.yaml") +
+                           " --initial 0,0,0 --quiet --out " + dir.File("localize-" + name),
+                       nullptr, &err),
+              0)
+        << err;
+    ASSERT_EQ(RunHslam("refine " + dir.File("run") + " --log " + Fixture(log) + " --quiet --out " +
+                           dir.File("refine-" + name),
+                       nullptr, &err),
+              0)
+        << err;
+  }
+  EXPECT_EQ(ReadTextFile(dir.File("localize-clf/trajectory.tum")),
+            ReadTextFile(dir.File("localize-mcap/trajectory.tum")));
+  EXPECT_EQ(ReadTextFile(dir.File("refine-clf/trajectory.tum")),
+            ReadTextFile(dir.File("refine-mcap/trajectory.tum")));
+}
+
 TEST(BagRoundTripTest, InfoListsTheTopicsThenTheLaserAsForCarmen) {
   std::string out, err;
   ASSERT_EQ(RunHslam("info " + Fixture("basic_zstd.mcap"), &out, &err), 0) << err;
