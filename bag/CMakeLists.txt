@@ -7,6 +7,7 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET GLOBAL libzstd)
 
 add_library(hslam_bag
   log_format.cpp
+  bag_reader_options.cpp
   cdr_reader.cpp
   ros_messages.cpp
   ros_conversions.cpp

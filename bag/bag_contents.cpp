@@ -158,6 +158,7 @@ Status ListBagTopics(const std::string& path, const BagReaderOptions& options,
                      BagContents* contents) {
   *contents = BagContents();
   contents->path = path;
+  if (std::string why; !options.IsValid(&why)) return Status::InvalidInput(why);
   std::unique_ptr<McapReader> reader;
   if (Status s = McapReader::Open(path, &reader); !s.ok()) return s;
   contents->profile = reader->profile();

@@ -26,6 +26,9 @@ struct BagReaderOptions {
   std::string odom_frame;
   // T_base_laser given by hand; empty: from /tf_static (or /tf).
   std::optional<Pose2> laser_mount;
+
+  // False, with the reason in *why, for an empty base_frame or a non-finite laser_mount.
+  bool IsValid(std::string* why) const;
 };
 
 }  // namespace hslam::bag

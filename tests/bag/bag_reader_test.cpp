@@ -179,6 +179,8 @@ TEST(BagReaderTest, ALaserWithoutATransformToTheBaseIsAnErrorSayingHowToGiveIt) 
   options.laser_mount = Pose2(0.3, 0.0, 0.0);
   ASSERT_TRUE(Read("basic.mcap", &log, options).ok());
   EXPECT_EQ(log.scans[0].T_robot_laser.x, 0.3);
+  options.base_frame = "";
+  EXPECT_EQ(Read("basic.mcap", &log, options).message(), "bag options: base_frame is empty");
   options = BagReaderOptions();
   options.base_frame = "laser_mount";  // the mounting from the intermediate frame
   ASSERT_TRUE(Read("basic.mcap", &log, options).ok());
