@@ -3,10 +3,32 @@
 #include <iostream>
 
 #include "apps/commands.h"
-#include "bag/bag_reader.h"
+#include "bag/bag_log_stream.h"
 #include "bag/log_format.h"
 
 namespace hslam::apps {
+
+void WriteReportHeader(const ReportHeader& header, JsonWriter* json) {
+  json->Key("hslam_version").Value(kHslamVersion);
+  json->Key("log").Value(header.log_path);
+  if (!header.map_path.empty()) json->Key("map").Value(header.map_path);
+  json->Key("method").Value(header.method);
+  if (!header.mode.empty()) json->Key("mode").Value(header.mode);
+  json->Key("motion").Value(header.motion);
+  json->Key("seed").Value(static_cast<long long>(header.seed));
+  if (!header.config_path.empty()) json->Key("config").Value(header.config_path);
+  if (!header.config_overrides.empty()) {
+    json->Key("config_overrides").BeginArray();
+    for (const std::string& assignment : header.config_overrides) json->Value(assignment);
+    json->EndArray();
+  }
+}
+
+void AddConfigurationOptions(const std::string& example, ArgumentParser* parser) {
+  parser->AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
+  parser->AddRepeatedOption("--set", "KEY=VALUE",
+                            "override one configuration key (e.g. " + example + ")");
+}
 
 std::string Num(double value) {
   char buffer[32];
@@ -27,45 +49,94 @@ int ExitCodeFor(const Status& status) {
   return status.code() == Status::Code::kInvalidInput ? 2 : 1;
 }
 
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         SensorLog* log) {
-  return ReadLogForMapping(path, options, bag::BagReaderOptions(), quiet, log);
+namespace {
+
+// Warns (unless quiet) of what reading the log found: skipped lines, odometry jumps,
+// reordered time stamps (a stream's summary).
+void WarnOfReading(const std::string& path, const SensorLog& log, bool quiet) {
+  if (log.skipped_lines > 0 && !quiet) {
+    for (const std::string& warning : log.warnings) std::cerr << "warning: " << warning << "\n";
+    const std::size_t unshown = static_cast<std::size_t>(log.skipped_lines) - log.warnings.size();
+    if (unshown > 0)
+      std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
+    std::cerr << "warning: " << log.skipped_lines << " bad lines skipped in " << path << "\n";
+  }
+  if (log.odometry_jumps > 0 && !quiet) {
+    for (const std::string& warning : log.jump_warnings)
+      std::cerr << "warning: " << warning << "\n";
+    std::cerr << "warning: " << log.odometry_jumps << " odometry jumps taken as no motion in "
+              << path << "\n";
+  }
+  if (log.reordered_messages > 0 && !quiet)
+    std::cerr << "warning: " << log.reordered_messages
+              << " messages with time stamps going backwards were put in time order in " << path
+              << "\n";
 }
 
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options,
-                         const bag::BagReaderOptions& bag_options, bool quiet, SensorLog* log) {
+Status NoFrontLaser(const std::string& path) {
+  return Status::InvalidInput(path + ": no laser scans (front laser) in log");
+}
+
+}  // namespace
+
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         std::unique_ptr<CarmenLogStream>* log) {
+  if (Status s = CarmenLogStream::Open(path, options, log); !s.ok()) return s;
+  WarnOfReading(path, (*log)->summary(), quiet);
+  return (*log)->counts().front_scans == 0 ? NoFrontLaser(path) : Status::Ok();
+}
+
+namespace {
+
+// The two streams behind MappingLog.
+class CarmenMappingLog final : public MappingLog {
+ public:
+  explicit CarmenMappingLog(std::unique_ptr<CarmenLogStream> stream) : stream_(std::move(stream)) {}
+  const Counts& counts() const override { return stream_->counts(); }
+  Status Replay(const LogVisitor& visit) const override { return stream_->Replay(visit); }
+  const SensorLog& summary() const override { return stream_->summary(); }
+  double duration_s() const override { return stream_->duration_s(); }
+
+ private:
+  std::unique_ptr<CarmenLogStream> stream_;
+};
+
+class BagMappingLog final : public MappingLog {
+ public:
+  explicit BagMappingLog(std::unique_ptr<bag::BagLogStream> stream) : stream_(std::move(stream)) {}
+  const Counts& counts() const override { return stream_->counts(); }
+  Status Replay(const LogVisitor& visit) const override { return stream_->Replay(visit); }
+  const SensorLog& summary() const override { return stream_->summary(); }
+  double duration_s() const override { return stream_->duration_s(); }
+
+ private:
+  std::unique_ptr<bag::BagLogStream> stream_;
+};
+
+}  // namespace
+
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options,
+                         const bag::BagReaderOptions& bag_options, bool quiet,
+                         std::unique_ptr<MappingLog>* log) {
   bag::LogFormat format = bag::LogFormat::kCarmen;
   if (Status s = bag::DetectLogFormat(path, &format); !s.ok()) return s;
   if (format == bag::LogFormat::kRos1Bag || format == bag::LogFormat::kRosbag2)
     return Status::InvalidInput(path + ": a " + bag::LogFormatName(format) +
                                 " is not read yet (CARMEN and MCAP are): convert it to MCAP");
   if (format == bag::LogFormat::kMcap) {
-    if (Status s = bag::ReadBagLog(path, bag_options, log); !s.ok()) return s;
+    std::unique_ptr<bag::BagLogStream> stream;
+    if (Status s = bag::BagLogStream::Open(path, bag_options, &stream); !s.ok()) return s;
     if (!quiet)
-      for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
-  } else if (Status s = ReadCarmenLog(path, options, log); !s.ok()) {
-    return s;
+      for (const std::string& warning : stream->summary().warnings)
+        std::cerr << "warning: " << warning << "\n";
+    WarnOfReading(path, stream->summary(), quiet);
+    *log = std::make_unique<BagMappingLog>(std::move(stream));
+  } else {
+    std::unique_ptr<CarmenLogStream> stream;
+    if (Status s = OpenLogForMapping(path, options, quiet, &stream); !s.ok()) return s;
+    *log = std::make_unique<CarmenMappingLog>(std::move(stream));
   }
-  if (log->skipped_lines > 0 && !quiet) {
-    for (const std::string& warning : log->warnings) std::cerr << "warning: " << warning << "\n";
-    const std::size_t unshown = static_cast<std::size_t>(log->skipped_lines) - log->warnings.size();
-    if (unshown > 0)
-      std::cerr << "warning: ... and " << unshown << " more (skipped_lines in report.json)\n";
-    std::cerr << "warning: " << log->skipped_lines << " bad lines skipped in " << path << "\n";
-  }
-  if (log->odometry_jumps > 0 && !quiet) {
-    for (const std::string& warning : log->jump_warnings)
-      std::cerr << "warning: " << warning << "\n";
-    std::cerr << "warning: " << log->odometry_jumps << " odometry jumps taken as no motion in "
-              << path << "\n";
-  }
-  if (log->reordered_messages > 0 && !quiet)
-    std::cerr << "warning: " << log->reordered_messages
-              << " messages with time stamps going backwards were put in time order in " << path
-              << "\n";
-  if (log->ScansOf(0).empty())
-    return Status::InvalidInput(path + ": no laser scans (front laser) in log");
-  return Status::Ok();
+  return (*log)->counts().front_scans == 0 ? NoFrontLaser(path) : Status::Ok();
 }
 
 void AddBagOptions(ArgumentParser* parser) {

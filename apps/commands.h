@@ -1,10 +1,16 @@
 #ifndef HSLAM_APPS_COMMANDS_H_
 #define HSLAM_APPS_COMMANDS_H_
 
+#include <memory>
+#include <string>
+#include <vector>
+
 #include "apps/argument_parser.h"
 #include "apps/interrupt.h"
 #include "bag/bag_reader_options.h"
 #include "core/carmen_reader.h"
+#include "core/json_writer.h"
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -22,15 +28,29 @@ int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
 int RunRefineCommand(int argc, char** argv);
 
-// Reads a log for a command that maps or localizes, in the format its first bytes name
-// (bag/log_format.h): CARMEN with `options`, an MCAP bag with `bag_options` (the first form:
-// topics and frames chosen from the bag). Warns (unless quiet) about skipped lines,
-// reordered time stamps and a truncated bag; fails when it has no front-laser scan, and on
-// a ROS 1 bag or rosbag2 folder (not read yet).
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
-                         SensorLog* log);
-Status ReadLogForMapping(const std::string& path, const CarmenReaderOptions& options,
-                         const bag::BagReaderOptions& bag_options, bool quiet, SensorLog* log);
+// Opens a CARMEN log as a stream for a command that maps or localizes (each replay reads
+// the file again; the log is never held whole): warns (unless quiet) about skipped lines,
+// odometry jumps and reordered time stamps; fails when it has no front-laser scan.
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+                         std::unique_ptr<CarmenLogStream>* log);
+
+// A log opened for a command that maps or localizes, whatever its format: its messages
+// (LogSource), what reading found and the time it spans (as CarmenLogStream gives them).
+class MappingLog : public LogSource {
+ public:
+  virtual const SensorLog& summary() const = 0;
+  virtual double duration_s() const = 0;
+};
+
+// Opens a log in the format its first bytes name (bag/log_format.h), as a stream: CARMEN
+// with `options` (CarmenLogStream), a ROS 2 bag in MCAP form with `bag_options`
+// (bag::BagLogStream). Warns (unless quiet) as the CARMEN form does, and of a truncated
+// bag; fails when it has no front-laser scan, and on a ROS 1 bag or rosbag2 folder (not
+// read yet). The commands switch to it from the CARMEN-only form above by the type of
+// their stream (std::unique_ptr<MappingLog>).
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options,
+                         const bag::BagReaderOptions& bag_options, bool quiet,
+                         std::unique_ptr<MappingLog>* log);
 
 // The options that choose a bag's topics and frames (--scan-topic, --odom-topic,
 // --imu-topic, --base-frame, --odom-frame, --laser-mount): declared on `parser`, then read
@@ -43,6 +63,28 @@ Status GetBagOptions(const ArgumentParser& parser, bag::BagReaderOptions* option
 // was) and returns the interrupted exit code.
 int NothingWritten(const std::string& prefix, const InterruptFlag& interrupt,
                    const std::string& dir);
+
+// The program's version (project(VERSION) in CMakeLists.txt).
+constexpr const char* kHslamVersion = HSLAM_VERSION;
+
+// What every report.json opens with, in this order: the version, the log, the map (when
+// localizing), the method and mode, the motion, the seed, the --config file and the --set
+// assignments (each only when given).
+struct ReportHeader {
+  std::string log_path;
+  std::string map_path;  // "": not written
+  std::string method;
+  std::string mode;  // "": not written
+  std::string motion;
+  unsigned long long seed = 0;
+  std::string config_path;
+  std::vector<std::string> config_overrides;
+};
+void WriteReportHeader(const ReportHeader& header, JsonWriter* json);
+
+// The --config FILE and repeatable --set KEY=VALUE options of a command that reads the
+// configuration; `example` is a key=value shown in the help.
+void AddConfigurationOptions(const std::string& example, ArgumentParser* parser);
 
 // A number in its shortest usual form ("0.05", "2691.4").
 std::string Num(double value);

@@ -16,6 +16,7 @@ add_library(hslam_bag
   transform_tree.cpp
   bag_contents.cpp
   bag_reader.cpp
+  bag_log_stream.cpp
 )
 target_include_directories(hslam_bag PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(hslam_bag PUBLIC hslam_core PRIVATE PkgConfig::LZ4 PkgConfig::ZSTD)

@@ -119,25 +119,29 @@ class MessageDecoder {
 
 }  // namespace
 
+Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit,
+                       SensorLog* summary, const bool* stop) {
+  *summary = SensorLog();
+  for (const BagTopic& topic : contents.topics)
+    summary->message_counts[topic.topic] = static_cast<int>(
+        std::min<std::int64_t>(topic.count, std::numeric_limits<int>::max()));
+  summary->warnings = contents.warnings;
+
+  std::unique_ptr<McapReader> reader;
+  if (Status s = McapReader::Open(contents.path, &reader); !s.ok()) return s;
+  MessageDecoder decoder(contents, visit, summary);
+  McapMessage message;
+  while ((stop == nullptr || !*stop) && reader->Next(&message))
+    if (Status s = decoder.Decode(*reader, message); !s.ok()) return s;
+  return reader->status();
+}
+
 Status ScanBagLog(const std::string& path, const BagReaderOptions& options,
                   const CarmenVisitor& visit, SensorLog* summary, BagContents* contents_out) {
   BagContents contents;
   if (Status s = ListBagTopics(path, options, &contents); !s.ok()) return s;
   if (!contents.selection.ok()) return contents.selection;
-
-  *summary = SensorLog();
-  for (const BagTopic& topic : contents.topics)
-    summary->message_counts[topic.topic] =
-        static_cast<int>(std::min<std::int64_t>(topic.count, std::numeric_limits<int>::max()));
-  summary->warnings = contents.warnings;
-
-  std::unique_ptr<McapReader> reader;
-  if (Status s = McapReader::Open(path, &reader); !s.ok()) return s;
-  MessageDecoder decoder(contents, visit, summary);
-  McapMessage message;
-  while (reader->Next(&message))
-    if (Status s = decoder.Decode(*reader, message); !s.ok()) return s;
-  if (!reader->status().ok()) return reader->status();
+  if (Status s = DecodeBagTopics(contents, visit, summary); !s.ok()) return s;
   if (contents_out != nullptr) *contents_out = std::move(contents);
   return Status::Ok();
 }

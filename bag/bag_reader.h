@@ -30,6 +30,12 @@ Status ReadBagLog(const std::string& path, const BagReaderOptions& options, Sens
 Status ScanBagLog(const std::string& path, const BagReaderOptions& options,
                   const CarmenVisitor& visit, SensorLog* summary, BagContents* contents = nullptr);
 
+// ScanBagLog's second pass: the chosen topics of a listed bag (ListBagTopics, whose
+// selection must be ok) decoded in file order. Stops early, with Ok, once *stop (if given)
+// is set by a visitor.
+Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit,
+                       SensorLog* summary, const bool* stop = nullptr);
+
 }  // namespace hslam::bag
 
 #endif  // HSLAM_BAG_BAG_READER_H_
