@@ -75,12 +75,15 @@ const char* RosTypeName(RosType type) {
 }
 
 double NanosecondsToSeconds(std::uint64_t ns) {
-  // Seconds and nanoseconds apart: one rounding instead of one on 19 digits.
-  return double(ns / 1000000000u) + double(ns % 1000000000u) * 1e-9;
+  // In long double (a 64-bit mantissa holds any nanosecond count exactly), so the one
+  // rounding is to double: the time a text log's "1211.720330" parses to.
+  return static_cast<double>(static_cast<long double>(ns) / 1e9L);
 }
 
 double MessageTime(const RosHeader& header, std::uint64_t log_time_ns) {
-  return header.stamp_is_zero() ? NanosecondsToSeconds(log_time_ns) : header.stamp_s();
+  if (header.stamp_is_zero()) return NanosecondsToSeconds(log_time_ns);
+  const long double ns = static_cast<long double>(header.stamp_sec) * 1e9L + header.stamp_nanosec;
+  return static_cast<double>(ns / 1e9L);
 }
 
 Pose2 PlanarPose(const RosVector3& position, const RosQuaternion& orientation) {

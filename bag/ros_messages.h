@@ -21,7 +21,6 @@ struct RosHeader {
   std::string frame_id;
 
   bool stamp_is_zero() const { return stamp_sec == 0 && stamp_nanosec == 0; }
-  double stamp_s() const { return double(stamp_sec) + double(stamp_nanosec) * 1e-9; }
 };
 
 // sensor_msgs/msg/LaserScan (intensities skipped).

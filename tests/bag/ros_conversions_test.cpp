@@ -97,6 +97,14 @@ TEST(RosConversionsTest, TimeIsTheStampOrTheLogTimeWhenTheStampIsZero) {
   header.stamp_nanosec = 250000000;
   EXPECT_EQ(MessageTime(header, 5000000000ull), 100.25);
   EXPECT_EQ(MessageTime(RosHeader(), 5500000000ull), 5.5);
+  // The double the decimal text parses to, as a CARMEN log's time.
+  header.stamp_sec = 0;
+  header.stamp_nanosec = 300000000;
+  EXPECT_EQ(MessageTime(header, 0), 0.3);
+  header.stamp_sec = 1211;
+  header.stamp_nanosec = 720330000;
+  EXPECT_EQ(MessageTime(header, 0), 1211.72033);
+  EXPECT_EQ(NanosecondsToSeconds(976052857337530000ull), 976052857.33753);
 }
 
 TEST(RosConversionsTest, YawOfAQuaternion) {
