@@ -119,12 +119,12 @@ class MessageDecoder {
 
 }  // namespace
 
-Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit,
-                       SensorLog* summary, const bool* stop) {
+Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit, SensorLog* summary,
+                       const bool* stop) {
   *summary = SensorLog();
   for (const BagTopic& topic : contents.topics)
-    summary->message_counts[topic.topic] = static_cast<int>(
-        std::min<std::int64_t>(topic.count, std::numeric_limits<int>::max()));
+    summary->message_counts[topic.topic] =
+        static_cast<int>(std::min<std::int64_t>(topic.count, std::numeric_limits<int>::max()));
   summary->warnings = contents.warnings;
 
   std::unique_ptr<McapReader> reader;

@@ -33,8 +33,8 @@ Status ScanBagLog(const std::string& path, const BagReaderOptions& options,
 // ScanBagLog's second pass: the chosen topics of a listed bag (ListBagTopics, whose
 // selection must be ok) decoded in file order. Stops early, with Ok, once *stop (if given)
 // is set by a visitor.
-Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit,
-                       SensorLog* summary, const bool* stop = nullptr);
+Status DecodeBagTopics(const BagContents& contents, const CarmenVisitor& visit, SensorLog* summary,
+                       const bool* stop = nullptr);
 
 }  // namespace hslam::bag
 

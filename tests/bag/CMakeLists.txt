@@ -6,6 +6,7 @@ hslam_add_test_suite(bag_tests
   chunk_decompressor_test.cpp
   mcap_reader_test.cpp
   bag_reader_test.cpp
+  bag_log_stream_test.cpp
   bag_round_trip_test.cpp
 )
 # The decompression tests compress with the libraries themselves.
