@@ -7,8 +7,10 @@
 
 #include "apps/argument_parser.h"
 #include "apps/interrupt.h"
+#include "bag/bag_reader_options.h"
 #include "core/carmen_reader.h"
 #include "core/json_writer.h"
+#include "core/log_source.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -26,11 +28,21 @@ int RunLocalizeCommand(int argc, char** argv);
 int RunConfigCommand(int argc, char** argv);
 int RunRefineCommand(int argc, char** argv);
 
-// Opens a CARMEN log as a stream for a command that maps or localizes (each replay reads
-// the file again; the log is never held whole): warns (unless quiet) about skipped lines,
-// odometry jumps and reordered time stamps; fails when it has no front-laser scan.
-Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options, bool quiet,
+// Opens a log for a command that maps or localizes, in the format its first bytes name
+// (bag/log_format.h), as a stream (each replay reads the file again; the log is never held
+// whole): CARMEN with `options` (CarmenLogStream), a ROS 2 bag in MCAP form with
+// `bag_options` (bag::BagLogStream). Warns (unless quiet) about skipped lines, odometry
+// jumps, reordered time stamps and a truncated bag; fails when it has no front-laser scan,
+// and on a ROS 1 bag or rosbag2 folder (not read yet).
+Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& options,
+                         const bag::BagReaderOptions& bag_options, bool quiet,
                          std::unique_ptr<RecordedLog>* log);
+
+// The options that choose a bag's topics and frames (--scan-topic, --odom-topic,
+// --imu-topic, --base-frame, --odom-frame, --laser-mount): declared on `parser`, then read
+// back after parsing (a malformed --laser-mount is a usage error).
+void AddBagOptions(ArgumentParser* parser);
+Status GetBagOptions(const ArgumentParser& parser, bag::BagReaderOptions* options);
 
 // A command stopped by a signal before it had anything to write: says so on stderr
 // ("PREFIX: interrupted before any scan was placed; nothing written to DIR", DIR as it

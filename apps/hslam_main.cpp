@@ -13,7 +13,7 @@ constexpr const char* kUsage =
     "HybridSLAM: 2D laser SLAM (PSM + FastSLAM front end, Ceres pose-graph back end).\n"
     "\n"
     "commands:\n"
-    "  info LOG                 counts, duration and sensor parameters of a CARMEN log\n"
+    "  info LOG                 counts, duration and sensor parameters of a log (CARMEN, MCAP)\n"
     "  simulate --world W --out DIR\n"
     "                           simulate a robot run in a built-in or image world\n"
     "  map LOG --out DIR        build a trajectory and an occupancy grid map from a log\n"

@@ -33,7 +33,8 @@ constexpr const char* kPrefix = "hslam localize: ";
 constexpr int kGlobalParticlesPerParticle = 100;
 
 constexpr const char* kSummary =
-    "Localizes the robot of a CARMEN log in a saved map (map_server YAML + PGM/PNG) by Monte\n"
+    "Localizes the robot of a log (CARMEN or MCAP) in a saved map (map_server YAML + PGM/PNG) by "
+    "Monte\n"
     "Carlo localization: odometry motion model, likelihood-field measurement model. The\n"
     "motion comes from laser odometry (Polar Scan Matching) seeded by wheel odometry (the\n"
     "default), from wheel odometry alone, or from laser odometry alone (no odometry needed).\n"
@@ -178,7 +179,7 @@ std::string FormatReport(const LocalizeReport& report,
 
 int RunLocalizeCommand(int argc, char** argv) {
   ArgumentParser parser("localize", kSummary);
-  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
+  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2) or ROS 2 bag (MCAP)");
   parser.AddOption("--map", "MAP.yaml", "the map (map_server YAML)", std::nullopt, true);
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddOption("--initial", "X,Y,THETA", "track from this pose (m, m, rad; map frame)");
@@ -202,6 +203,7 @@ int RunLocalizeCommand(int argc, char** argv) {
                  "fail on the first bad log line instead of skipping it (reader.strict)");
   parser.AddFlag("--quiet", "print nothing but errors");
   AddConfigurationOptions("localization.particles=500", &parser);
+  AddBagOptions(&parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;
@@ -251,7 +253,9 @@ int RunLocalizeCommand(int argc, char** argv) {
   std::unique_ptr<RecordedLog> stream;
   const std::string log_path = parser.Positional(0);
   const bool quiet = parser.Has("--quiet");
-  if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())
+  bag::BagReaderOptions bag_options;
+  if (Status s = GetBagOptions(parser, &bag_options); !s.ok()) return ExitCodeFor(s);
+  if (Status s = OpenLogForMapping(log_path, reader_options, bag_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
   const int scans = stream->counts().front_scans;
   if (stream->counts().odometry == 0 && motion != "laser")

@@ -24,10 +24,10 @@ namespace hslam::apps {
 namespace {
 
 constexpr const char* kSummary =
-    "Builds a trajectory (one pose per laser scan) and an occupancy grid map from a CARMEN\n"
-    "log. Writes DIR/trajectory.tum, DIR/map.pgm + DIR/map.yaml (map_server), DIR/map.png\n"
-    "(the trajectory on the map), DIR/report.json and DIR/report.html (one page: the map\n"
-    "and the run's numbers).\n"
+    "Builds a trajectory (one pose per laser scan) and an occupancy grid map from a log\n"
+    "(CARMEN, or a ROS 2 bag in MCAP form). Writes DIR/trajectory.tum, DIR/map.pgm +\n"
+    "DIR/map.yaml (map_server), DIR/map.png (the trajectory on the map), DIR/report.json\n"
+    "and DIR/report.html (one page: the map and the run's numbers).\n"
     "Methods: odometry (raw wheel odometry), psm (laser odometry by Polar Scan Matching,\n"
     "seeded by wheel odometry, or by a constant-velocity guess with --motion laser),\n"
     "frontend (the FastSLAM particle filter: Eq. 1 prediction, Eq. 2 weights and map),\n"
@@ -96,7 +96,7 @@ std::string MethodSettings(const std::string& method, const HslamConfig& config)
 
 // The options of hslam map.
 void AddMapOptions(ArgumentParser* parser) {
-  parser->AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
+  parser->AddPositional("LOG", "CARMEN log (plain, .gz or .bz2) or ROS 2 bag (MCAP)");
   parser->AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser->AddOption("--method", "NAME", "hybrid, frontend, psm or odometry", "hybrid");
   parser->AddOption("--motion", "MODEL",
@@ -120,6 +120,7 @@ void AddMapOptions(ArgumentParser* parser) {
   parser->AddFlag("--quiet", "print nothing but errors (no progress)");
   parser->AddFlag("--verbose", "also print what was read and the method's settings");
   AddConfigurationOptions("frontend.energy_c=80", parser);
+  AddBagOptions(parser);
 }
 
 // What a finished run prints on stdout (unless --quiet).
@@ -189,7 +190,9 @@ int RunMapCommand(int argc, char** argv) {
   // and memory holds the map and the keyframes, not the scans.
   std::unique_ptr<RecordedLog> stream;
   const bool quiet = parser.Has("--quiet");
-  if (Status s = OpenLogForMapping(log_path, reader_options, quiet, &stream); !s.ok())
+  bag::BagReaderOptions bag_options;
+  if (Status s = GetBagOptions(parser, &bag_options); !s.ok()) return ExitCodeFor(s);
+  if (Status s = OpenLogForMapping(log_path, reader_options, bag_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
   if (interrupt.raised()) return NothingWritten("hslam map", interrupt, out);
   const LogSource& log = *stream;

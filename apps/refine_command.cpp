@@ -147,11 +147,12 @@ Trajectory PlaceEarlierScans(const EarlierRun& run, const backend::BackEnd& back
 int RunRefineCommand(int argc, char** argv) {
   ArgumentParser parser("refine", kSummary);
   parser.AddPositional("RUN_DIR", "output folder of an earlier hslam map --method hybrid run");
-  parser.AddOption("--log", "LOG", "the earlier run's CARMEN log (plain, .gz or .bz2)",
+  parser.AddOption("--log", "LOG", "the earlier run's log (CARMEN, or ROS 2 bag in MCAP)",
                    std::nullopt, true);
   parser.AddOption("--out", "DIR", "output folder (created if missing)", std::nullopt, true);
   parser.AddFlag("--quiet", "print nothing but errors (no progress)");
   AddConfigurationOptions("backend.loop.max_candidates=4", &parser);
+  AddBagOptions(&parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   const Stopwatch wall;
@@ -179,7 +180,9 @@ int RunRefineCommand(int argc, char** argv) {
   // The log is streamed: one replay for the scans' times, one for the keyframes' scans,
   // one for the map.
   std::unique_ptr<RecordedLog> stream;
-  if (Status s = OpenLogForMapping(log_path, config.reader, quiet, &stream); !s.ok())
+  bag::BagReaderOptions bag_options;
+  if (Status s = GetBagOptions(parser, &bag_options); !s.ok()) return ExitCodeFor(s);
+  if (Status s = OpenLogForMapping(log_path, config.reader, bag_options, quiet, &stream); !s.ok())
     return ExitCodeFor(s);
   const auto reread_failure = [&log_path](const Status& s) {
     return ExitCodeFor(Status::InvalidInput(log_path + ": " + s.message()));
