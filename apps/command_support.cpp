@@ -24,6 +24,19 @@ void WriteReportHeader(const ReportHeader& header, JsonWriter* json) {
   }
 }
 
+void WriteRunTimes(double wall_time_s, double log_duration_s, const TimingSummary& per_scan,
+                   JsonWriter* json) {
+  json->Key("wall_time_s").Value(wall_time_s);
+  json->Key("real_time_factor").Value(wall_time_s > 0 ? log_duration_s / wall_time_s : 0.0);
+  json->Key("ms_per_scan").BeginObject();
+  json->Key("mean").Value(per_scan.mean_ms);
+  json->Key("median").Value(per_scan.median_ms);
+  json->Key("max").Value(per_scan.max_ms);
+  json->Key("first_tenth_mean").Value(per_scan.first_tenth_mean_ms);
+  json->Key("last_tenth_mean").Value(per_scan.last_tenth_mean_ms);
+  json->EndObject();
+}
+
 void AddConfigurationOptions(const std::string& example, ArgumentParser* parser) {
   parser->AddOption("--config", "FILE", "configuration file (YAML; see hslam config --dump)");
   parser->AddRepeatedOption("--set", "KEY=VALUE",

@@ -11,6 +11,7 @@
 #include "core/carmen_reader.h"
 #include "core/json_writer.h"
 #include "core/log_source.h"
+#include "core/resource_usage.h"
 #include "core/sensor_data.h"
 #include "core/status.h"
 
@@ -67,6 +68,10 @@ struct ReportHeader {
   std::vector<std::string> config_overrides;
 };
 void WriteReportHeader(const ReportHeader& header, JsonWriter* json);
+// The run's times in report.json: wall_time_s, real_time_factor (the log's duration over
+// the wall time) and ms_per_scan (mean, median, max, the first and the last tenth's means).
+void WriteRunTimes(double wall_time_s, double log_duration_s, const TimingSummary& per_scan,
+                   JsonWriter* json);
 
 // The --config FILE and repeatable --set KEY=VALUE options of a command that reads the
 // configuration; `example` is a key=value shown in the help.

@@ -130,14 +130,7 @@ std::string FormatReport(const LocalizeReport& report,
   json.Key("partial").Value(report.partial);
   json.Key("skipped_lines").Value(report.skipped_lines);
   json.Key("log_duration_s").Value(report.log_duration_s);
-  json.Key("wall_time_s").Value(report.wall_time_s);
-  json.Key("real_time_factor")
-      .Value(report.wall_time_s > 0 ? report.log_duration_s / report.wall_time_s : 0.0);
-  json.Key("ms_per_scan").BeginObject();
-  json.Key("mean").Value(report.per_scan.mean_ms);
-  json.Key("median").Value(report.per_scan.median_ms);
-  json.Key("max").Value(report.per_scan.max_ms);
-  json.EndObject();
+  WriteRunTimes(report.wall_time_s, report.log_duration_s, report.per_scan, &json);
   json.Key("peak_memory_mib").Value(PeakRssMiB());
   json.Key("particles").Value(options.particles);
   json.Key("global_particles").Value(options.global_particles);

@@ -34,16 +34,7 @@ std::string FormatReport(const RunReport& report, const mapping::MapImage& map,
   json.Key("odometry_jumps").Value(report.odometry_jumps);
   json.Key("reordered_messages").Value(report.reordered_messages);
   json.Key("log_duration_s").Value(report.log_duration_s);
-  json.Key("wall_time_s").Value(report.wall_time_s);
-  json.Key("real_time_factor")
-      .Value(report.wall_time_s > 0 ? report.log_duration_s / report.wall_time_s : 0.0);
-  json.Key("ms_per_scan").BeginObject();
-  json.Key("mean").Value(report.per_scan.mean_ms);
-  json.Key("median").Value(report.per_scan.median_ms);
-  json.Key("max").Value(report.per_scan.max_ms);
-  json.Key("first_tenth_mean").Value(report.per_scan.first_tenth_mean_ms);
-  json.Key("last_tenth_mean").Value(report.per_scan.last_tenth_mean_ms);
-  json.EndObject();
+  WriteRunTimes(report.wall_time_s, report.log_duration_s, report.per_scan, &json);
   json.Key("peak_memory_mib").Value(peak_memory_mib);
   json.Key("particles").Value(report.particles);
   json.Key("keyframes").Value(report.keyframes);
