@@ -43,6 +43,8 @@ Status OpenLogForMapping(const std::string& path, const CarmenReaderOptions& opt
 // --imu-topic, --base-frame, --odom-frame, --laser-mount): declared on `parser`, then read
 // back after parsing (a malformed --laser-mount is a usage error).
 void AddBagOptions(ArgumentParser* parser);
+constexpr const char* kBagOptions[] = {"--scan-topic", "--odom-topic", "--imu-topic",
+                                       "--base-frame", "--odom-frame", "--laser-mount"};
 Status GetBagOptions(const ArgumentParser& parser, bag::BagReaderOptions* options);
 
 // A command stopped by a signal before it had anything to write: says so on stderr

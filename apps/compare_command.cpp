@@ -45,13 +45,14 @@ constexpr const char* kSummary =
     "DIR/table.md, DIR/table.json, DIR/trajectories.png (all trajectories over the best run's\n"
     "map: hybrid, then frontend, then psm), DIR/errors.png (error over time), DIR/report.html\n"
     "(all of it in one self-contained page) and each run's outputs in DIR/runs/NAME/.\n"
-    "--config FILE and every --set KEY=VALUE are passed on to each run's hslam map.";
+    "--config FILE, every --set KEY=VALUE and a bag's topic and frame options (--scan-topic,\n"
+    "...) are passed on to each run's hslam map.";
 
 }  // namespace
 
 int RunCompareCommand(int argc, char** argv) {
   ArgumentParser parser("compare", kSummary);
-  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2)");
+  parser.AddPositional("LOG", "CARMEN log (plain, .gz or .bz2) or ROS 2 bag (MCAP)");
   parser.AddOption("--relations", "R", "relations file (t1 t2 x y z roll pitch yaw per line)");
   parser.AddOption("--groundtruth", "G.tum", "ground-truth trajectory (TUM format)");
   parser.AddOption("--methods", "LIST", "comma-separated METHOD or METHOD:MOTION entries",
@@ -62,6 +63,7 @@ int RunCompareCommand(int argc, char** argv) {
   parser.AddRepeatedOption("--set", "KEY=VALUE",
                            "configuration override passed to every run's hslam map (repeatable)");
   parser.AddFlag("--quiet", "print nothing but errors");
+  AddBagOptions(&parser);
   if (const int code = ParseOrExit(parser, argc, argv); code >= 0) return code;
 
   if (parser.Has("--relations") == parser.Has("--groundtruth"))
@@ -102,6 +104,9 @@ int RunCompareCommand(int argc, char** argv) {
   if (parser.Has("--config")) settings = {"--config", parser.Get("--config")};
   for (const std::string& assignment : parser.GetAll("--set"))
     settings.insert(settings.end(), {"--set", assignment});
+  for (const char* bag_option : kBagOptions)
+    if (parser.Has(bag_option))
+      settings.insert(settings.end(), {bag_option, parser.Get(bag_option)});
 
   for (const MethodSpec& spec : specs)
     if (Status s = ProbeMethod(spec, settings); !s.ok()) return ExitCodeFor(s);

@@ -119,6 +119,27 @@ TEST(BagRoundTripTest, LocalizeAndRefineGiveTheSameTrajectoryOnTheMcapCopy) {
             ReadTextFile(dir.File("refine-mcap/trajectory.tum")));
 }
 
+// compare passes a bag's topic options on to its runs: without --scan-topic the bag with
+// two scan topics fails the run; with it the run maps the rear laser, as map alone does.
+TEST(BagRoundTripTest, ComparePassesTheTopicOptionsToItsRuns) {
+  TemporaryDirectory dir;
+  const std::string bag = Fixture("two_scan_topics.mcap");
+  std::string out, err;
+  ASSERT_EQ(RunHslam("map " + bag + " --scan-topic /scan_rear --method psm --motion laser --quiet" +
+                         " --out " + dir.File("map"),
+                     &out, &err),
+            0)
+      << err;
+  const std::string compare = "compare " + bag + " --methods psm:laser --groundtruth " +
+                              dir.File("map/trajectory.tum") + " --quiet --out ";
+  EXPECT_EQ(RunHslam(compare + dir.File("without"), &out, &err), 1);
+  EXPECT_NE(err.find("choose one with --scan-topic"), std::string::npos) << err;
+  ASSERT_EQ(RunHslam(compare + dir.File("with") + " --scan-topic /scan_rear", &out, &err), 0)
+      << err;
+  EXPECT_EQ(ReadTextFile(dir.File("with/runs/psm-laser/trajectory.tum")),
+            ReadTextFile(dir.File("map/trajectory.tum")));
+}
+
 TEST(BagRoundTripTest, InfoListsTheTopicsThenTheLaserAsForCarmen) {
   std::string out, err;
   ASSERT_EQ(RunHslam("info " + Fixture("basic_zstd.mcap"), &out, &err), 0) << err;
