@@ -52,10 +52,12 @@ find_path(OPENCV_INCLUDE_DIR opencv2/core.hpp PATH_SUFFIXES opencv4 REQUIRED)
 foreach(module core imgproc imgcodecs)
   find_library(OPENCV_${module}_LIBRARY opencv_${module} REQUIRED)
 endforeach()
+# imgcodecs is not linked into the libraries: it pulls in GDAL and some hundred libraries
+# (52 MB resident before main), so it sits in a module loaded on first use
+# (image_codecs/, core/image_codec.h). Its headers (the flag constants) are used.
 add_library(hslam_opencv INTERFACE)
 target_include_directories(hslam_opencv SYSTEM INTERFACE ${OPENCV_INCLUDE_DIR})
-target_link_libraries(hslam_opencv INTERFACE
-  ${OPENCV_imgcodecs_LIBRARY} ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY})
+target_link_libraries(hslam_opencv INTERFACE ${OPENCV_imgproc_LIBRARY} ${OPENCV_core_LIBRARY})
 
 # yaml-cpp 0.7's exported target name differs between packagings.
 if(TARGET yaml-cpp::yaml-cpp)
@@ -64,6 +66,7 @@ else()
   set(HSLAM_YAML_TARGET yaml-cpp)
 endif()
 
+add_subdirectory(image_codecs)
 add_subdirectory(core)
 add_subdirectory(bag)
 add_subdirectory(mapping)

@@ -14,9 +14,13 @@ add_library(hslam_core
   resource_usage.cpp
   numeric_table_reader.cpp
   world.cpp
+  image_codec.cpp
   builtin_worlds.cpp
   random_world.cpp
   simulator.cpp
 )
 target_include_directories(hslam_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hslam_core PUBLIC Eigen3::Eigen hslam_opencv PRIVATE ZLIB::ZLIB BZip2::BZip2)
+target_link_libraries(hslam_core PUBLIC Eigen3::Eigen hslam_opencv
+                      PRIVATE ZLIB::ZLIB BZip2::BZip2 ${CMAKE_DL_LIBS})
+# Every program that links core may load the codecs module: build it with them.
+add_dependencies(hslam_core hslam_image_codecs)

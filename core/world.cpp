@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/file_io.h"
+#include "core/image_codec.h"
 
 namespace hslam {
 namespace {
@@ -43,7 +44,8 @@ Status World::FromImage(const std::string& path, double resolution_m, World* wor
     return Status::InvalidInput(path + ": a world image must be a .pgm or .png file");
   const Status readable = CheckReadableFile(path);
   if (!readable.ok()) return readable;
-  const cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  cv::Mat image;
+  if (Status s = ReadImageFile(path, cv::IMREAD_GRAYSCALE, &image); !s.ok()) return s;
   if (image.empty()) return Status::InvalidInput(path + ": cannot decode the image");
   if (image.cols > kMaxImageSidePixels || image.rows > kMaxImageSidePixels)
     return Status::InvalidInput(path + ": image too large");

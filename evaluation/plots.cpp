@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "core/file_io.h"
+#include "core/image_codec.h"
 #include "evaluation/trajectory_metrics.h"
 
 namespace hslam::evaluation {
@@ -522,11 +522,8 @@ cv::Mat RenderSeriesPlot(const std::vector<PlotSeries>& series, const SeriesPlot
 Status WritePng(const std::string& path, const cv::Mat& image) {
   if (image.empty()) return Status::InvalidInput(path + ": no image to write");
   std::vector<std::uint8_t> png;
-  try {
-    if (!cv::imencode(".png", image, png)) return Status::Internal(path + ": PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return Status::Internal(path + ": PNG encoding failed: " + e.msg);
-  }
+  if (Status s = EncodeImage(".png", image, &png); !s.ok())
+    return Status::Internal(path + ": " + s.message());
   return WriteFileAtomically(path, std::string(png.begin(), png.end()));
 }
 

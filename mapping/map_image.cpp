@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/file_io.h"
+#include "core/image_codec.h"
 
 namespace hslam::mapping {
 namespace {
@@ -212,11 +213,8 @@ Status WriteMapPng(const std::string& path, const MapImage& map,
     return Status::InvalidInput(path + ": rendered map would exceed " +
                                 std::to_string(kMaxMapImageSide) + " pixels a side");
   std::vector<std::uint8_t> png;
-  try {
-    if (!cv::imencode(".png", canvas, png)) return Status::Internal(path + ": PNG encoding failed");
-  } catch (const cv::Exception& e) {
-    return Status::Internal(path + ": PNG encoding failed: " + e.msg);
-  }
+  if (Status s = EncodeImage(".png", canvas, &png); !s.ok())
+    return Status::Internal(path + ": " + s.message());
   return WriteFileAtomically(path, std::string(png.begin(), png.end()));
 }
 

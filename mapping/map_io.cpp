@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/file_io.h"
+#include "core/image_codec.h"
 #include "core/text_parsing.h"
 
 namespace hslam::mapping {
@@ -176,12 +177,9 @@ Status ReadImage(const std::string& path, const std::string& where, cv::Mat* ima
     // before returning an empty image; the one line the user gets is ours, below.
     std::ostringstream swallowed;
     std::streambuf* const cerr_buffer = std::cerr.rdbuf(swallowed.rdbuf());
-    try {
-      *image = cv::imread(path, cv::IMREAD_GRAYSCALE);
-    } catch (const cv::Exception&) {
-      image->release();
-    }
+    const Status read = ReadImageFile(path, cv::IMREAD_GRAYSCALE, image);
     std::cerr.rdbuf(cerr_buffer);
+    if (!read.ok()) return read;
   }
   if (image->empty())
     return Status::InvalidInput(where + "image " + path + ": cannot be decoded as PGM or PNG");
@@ -277,12 +275,8 @@ Status WriteMapFiles(const std::string& yaml_path, const MapImage& map) {
   }
 
   std::vector<std::uint8_t> pgm;
-  try {
-    if (!cv::imencode(".pgm", map.image, pgm, {cv::IMWRITE_PXM_BINARY, 1}))
-      return Status::Internal(image_file.string() + ": PGM encoding failed");
-  } catch (const cv::Exception& e) {
-    return Status::Internal(image_file.string() + ": PGM encoding failed: " + e.msg);
-  }
+  if (Status s = EncodeImage(".pgm", map.image, &pgm, {cv::IMWRITE_PXM_BINARY, 1}); !s.ok())
+    return Status::Internal(image_file.string() + ": " + s.message());
   status = WriteFileAtomically(image_file.string(), std::string(pgm.begin(), pgm.end()));
   if (!status.ok()) return status;
 

@@ -3,7 +3,8 @@ include(GoogleTest)
 # Test-only helpers: where the shared data lives, temporary folders.
 add_library(hslam_testing testing/test_support.cpp testing/log_messages.cpp)
 target_include_directories(hslam_testing PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hslam_testing PUBLIC hslam_core GTest::gtest)
+# The tests that check image files decode them with OpenCV directly.
+target_link_libraries(hslam_testing PUBLIC hslam_core GTest::gtest ${OPENCV_imgcodecs_LIBRARY})
 target_compile_definitions(hslam_testing PRIVATE
   HSLAM_DEFAULT_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   HSLAM_BINARY_PATH="${CMAKE_BINARY_DIR}/bin/hslam")

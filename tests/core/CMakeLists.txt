@@ -9,6 +9,7 @@ hslam_add_test_suite(core_tests
   file_io_test.cpp
   shared_logs_test.cpp
   world_test.cpp
+  image_codec_test.cpp
   simulator_test.cpp
   simulator_error_models_test.cpp
   random_world_test.cpp
