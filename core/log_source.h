@@ -2,7 +2,6 @@
 #define HSLAM_CORE_LOG_SOURCE_H_
 
 #include <functional>
-#include <utility>
 #include <vector>
 
 #include "core/sensor_data.h"
@@ -59,20 +58,6 @@ class LoadedLogSource final : public LogSource {
  private:
   const SensorLog& log_;
   Counts counts_;
-};
-
-// A log read whole and held (for formats without a stream reader yet).
-class HeldLog final : public RecordedLog {
- public:
-  explicit HeldLog(SensorLog log) : log_(std::move(log)), source_(log_) {}
-  const Counts& counts() const override { return source_.counts(); }
-  Status Replay(const LogVisitor& visit) const override { return source_.Replay(visit); }
-  const SensorLog& summary() const override { return log_; }
-  double duration_s() const override { return log_.Duration(); }
-
- private:
-  const SensorLog log_;
-  const LoadedLogSource source_;
 };
 
 // Scans alone, in the given order (which must be time order); they must outlive the source.

@@ -11,15 +11,11 @@
 
 namespace hslam::mapping {
 
-// Builds a grid by inserting every scan at its robot pose: scans[i] at poses[i].pose (the
-// two must have equal sizes). Used for the odometry and laser-odometry methods and for
-// rebuilding a map from corrected poses. Fills `insert_ms` with the time per scan if given.
-OccupancyGrid BuildMapFromTrajectory(const std::vector<const LaserScan*>& scans,
-                                     const Trajectory& poses, const OccupancyGridOptions& options,
-                                     std::vector<double>* insert_ms = nullptr);
-// The same over a log's front-laser scans, replayed: the i-th at poses[i].pose, as far as
-// both go (a run stopped early placed fewer scans than the log holds). Errors are the log
-// reader's.
+// Builds a grid by inserting every front-laser scan of `log` (replayed) at its robot pose,
+// the i-th at poses[i].pose, as far as both go (a run stopped early placed fewer scans than
+// the log holds): the map of the odometry and laser-odometry methods, and the map rebuilt
+// from corrected poses. Fills `insert_ms` with the time per scan if given. Errors are the
+// log reader's.
 Status BuildMapFromTrajectory(const LogSource& log, const Trajectory& poses,
                               const OccupancyGridOptions& options, OccupancyGrid* grid,
                               std::vector<double>* insert_ms = nullptr);
