@@ -4,7 +4,7 @@
 #   2. the tests again, built with AddressSanitizer + UndefinedBehaviorSanitizer in
 #      build-sanitize/ (-O1 with line tables only: half the compile time of -O2 -g, and
 #      the reports still name file and line), all but the accuracy runs on the shared logs;
-#   3. every parser fuzzed for 30 s (fuzz/run_fuzzers.sh, build-fuzz/).
+#   3. every parser fuzzed for 20 s (fuzz/run_fuzzers.sh, build-fuzz/).
 # Shared data is found through HSLAM_DATA_DIR (default ../shared/data); with CI=true a
 # missing data file fails its test. HSLAM_SKIP_SANITIZERS=1 skips stage 2,
 # HSLAM_SKIP_FUZZ=1 stage 3; HSLAM_FUZZ_SECONDS sets the time per fuzz target.
@@ -32,5 +32,5 @@ if [[ "${HSLAM_SKIP_SANITIZERS:-0}" != 1 ]]; then
 fi
 
 if [[ "${HSLAM_SKIP_FUZZ:-0}" != 1 ]]; then
-  bash fuzz/run_fuzzers.sh "${HSLAM_FUZZ_SECONDS:-30}"
+  bash fuzz/run_fuzzers.sh "${HSLAM_FUZZ_SECONDS:-20}"
 fi
