@@ -231,8 +231,6 @@ Status AlignScansToNeighbours(const LogSource& log, const ScanAlignmentOptions& 
   if (n == 0 || !options.enabled) return Status::Ok();
   const int k = options.window_scans;
   LineCells cells;
-  std::vector<Eigen::Vector2d> own_points;
-  own_points.reserve(1024);
   std::vector<Pose2> aligned(n);
   // The end points of the scans a step needs, [i - k - 1, i + k], at index j % size.
   std::vector<std::vector<Eigen::Vector2d>> window(2 * k + 2);
@@ -257,7 +255,7 @@ Status AlignScansToNeighbours(const LogSource& log, const ScanAlignmentOptions& 
     if (i - k - 1 >= 0) add(i - k - 1, -1.0);
     // A scan is not matched against itself.
     const Pose2& pose = (*trajectory)[i].pose;
-    own_points = points_of(i);
+    const std::vector<Eigen::Vector2d>& own_points = points_of(i);
     add_points(own_points, pose, -1.0);
     const LineMatch match = MatchToLines(own_points, cells, pose, options);
     add_points(own_points, pose, 1.0);

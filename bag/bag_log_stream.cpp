@@ -16,15 +16,9 @@ Status BagLogStream::Open(const std::string& path, const BagReaderOptions& optio
   if (!opened->contents_.selection.ok()) return opened->contents_.selection;
   // The pass that measures: counts, span, and each message's lateness behind the latest
   // stamp read before it in the file (MessageReorderer's window).
-  double first_s = std::numeric_limits<double>::infinity();
-  double latest_s = -std::numeric_limits<double>::infinity();
   Counts& counts = opened->counts_;
-  double& window_s = opened->window_s_;
-  const auto seen = [&](double time_s) {
-    first_s = std::min(first_s, time_s);
-    window_s = std::max(window_s, latest_s - time_s);
-    latest_s = std::max(latest_s, time_s);
-  };
+  StampWindow stamps;
+  const auto seen = [&stamps](double time_s) { stamps.Add(time_s); };
   CarmenVisitor visit;
   visit.scan = [&](const LaserScan& scan) {
     ++counts.front_scans;
@@ -39,7 +33,8 @@ Status BagLogStream::Open(const std::string& path, const BagReaderOptions& optio
     seen(reading.time_s);
   };
   if (Status s = DecodeBagTopics(opened->contents_, visit, &opened->summary_); !s.ok()) return s;
-  opened->duration_s_ = latest_s > first_s ? latest_s - first_s : 0.0;
+  opened->window_s_ = stamps.window_s();
+  opened->duration_s_ = stamps.duration_s();
   *stream = std::move(opened);
   return Status::Ok();
 }

@@ -489,17 +489,15 @@ Status CarmenLogStream::Open(const std::string& path, const CarmenReaderOptions&
   SensorLog& summary = opened->summary_;
   Counts& counts = opened->counts_;
   double largest[2] = {0.0, 0.0};
-  double last_s[3], latest_s = -std::numeric_limits<double>::infinity();
-  std::fill(last_s, last_s + 3, latest_s);
-  double first_s = std::numeric_limits<double>::infinity();
+  double last_s[3];
+  std::fill(last_s, last_s + 3, -std::numeric_limits<double>::infinity());
+  StampWindow stamps;
   int scans_with_pose = 0;
   // Reordering as ReadCarmenLog counts it (per kind), the window over every message.
   const auto stamp = [&](int kind, double time_s) {
     summary.reordered_messages += time_s < last_s[kind];
     last_s[kind] = time_s;
-    opened->window_s_ = std::max(opened->window_s_, latest_s - time_s);
-    latest_s = std::max(latest_s, time_s);
-    first_s = std::min(first_s, time_s);
+    stamps.Add(time_s);
   };
   const Status status = ParseLines(path, options, &summary, [&](Added added) {
     if (added == Added::kScan) {
@@ -530,7 +528,8 @@ Status CarmenLogStream::Open(const std::string& path, const CarmenReaderOptions&
     opened->odometry_from_scans_ = summary.odometry_from_scans = true;
     counts.odometry = scans_with_pose;
   }
-  opened->duration_s_ = latest_s > first_s ? latest_s - first_s : 0.0;
+  opened->window_s_ = stamps.window_s();
+  opened->duration_s_ = stamps.duration_s();
   *stream = std::move(opened);
   return Status::Ok();
 }

@@ -1,6 +1,7 @@
 #ifndef HSLAM_CORE_MESSAGE_REORDERER_H_
 #define HSLAM_CORE_MESSAGE_REORDERER_H_
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -17,6 +18,25 @@ namespace hslam {
 // after its own was read, since no later message can then precede it. The order is the
 // one ReadCarmenLog gives: by time; at equal times odometry, then IMU, then scans; then
 // the file's order.
+// What a first pass over a log measures for its replays, fed each stamp in file order:
+// the span from the first stamp to the last, and the reorder window (the largest lateness
+// of a stamp behind the latest one read before it) that MessageReorderer takes.
+class StampWindow {
+ public:
+  void Add(double time_s) {
+    first_s_ = std::min(first_s_, time_s);
+    window_s_ = std::max(window_s_, latest_s_ - time_s);
+    latest_s_ = std::max(latest_s_, time_s);
+  }
+  double window_s() const { return window_s_; }
+  double duration_s() const { return latest_s_ > first_s_ ? latest_s_ - first_s_ : 0.0; }
+
+ private:
+  double first_s_ = std::numeric_limits<double>::infinity();
+  double latest_s_ = -std::numeric_limits<double>::infinity();
+  double window_s_ = 0.0;
+};
+
 class MessageReorderer {
  public:
   explicit MessageReorderer(double window_s) : window_s_(window_s) {}
